@@ -1,0 +1,422 @@
+"""Typed models of every JSON artifact of the run directory (contract version 1).
+
+Each model carries ``schema`` ("omnimanip/<name>") and ``version``; ``schemas/<name>.v1.json`` is
+generated from these classes (``omnimanip schemas --write``) and a test fails when they drift.
+Poses are 4x4 row-major homogeneous matrices in metres; directions are unit 3-vectors.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, ClassVar, Literal
+
+import numpy as np
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+
+CONTRACT_VERSION = 1
+
+
+def _finite(values: list[float]) -> list[float]:
+    if not np.all(np.isfinite(np.asarray(values, dtype=float))):
+        raise ValueError("values must be finite (no NaN or inf)")
+    return values
+
+
+def _mat(rows: int, cols: int):
+    def check(m: list[list[float]]) -> list[list[float]]:
+        a = np.asarray(m, dtype=float)
+        if a.shape != (rows, cols):
+            raise ValueError(f"expected a {rows}x{cols} matrix, got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError("matrix must be finite (no NaN or inf)")
+        return m
+
+    return check
+
+
+def _unit(v: list[float]) -> list[float]:
+    n = float(np.linalg.norm(v))
+    if not np.isfinite(n) or abs(n - 1.0) > 1e-3:
+        raise ValueError(f"expected a unit vector, norm is {n:.4f}")
+    return v
+
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3), AfterValidator(_finite)]
+Unit3 = Annotated[list[float], Field(min_length=3, max_length=3), AfterValidator(_finite), AfterValidator(_unit)]
+Color = Annotated[list[float], Field(min_length=3, max_length=3), AfterValidator(_finite)]
+Mat3 = Annotated[list[list[float]], AfterValidator(_mat(3, 3))]
+Mat4 = Annotated[list[list[float]], AfterValidator(_mat(4, 4))]
+
+
+class Artifact(BaseModel):
+    """Base of every JSON artifact: a schema name and a major version."""
+
+    model_config = ConfigDict(populate_by_name=True, extra="forbid")
+    name: ClassVar[str] = ""
+
+    schema_name: str = Field(alias="schema")
+    version: int = Field(1, description="major version of the artifact contract")
+
+    def to_json_dict(self) -> dict:
+        return self.model_dump(mode="json", by_alias=True)
+
+
+# ---------------------------------------------------------------- observation
+
+
+class TaskArtifact(Artifact):
+    """observation/task.json: the instruction and the cameras of the observation."""
+
+    name: ClassVar[str] = "task"
+    schema_name: Literal["omnimanip/task"] = Field("omnimanip/task", alias="schema")
+    version: Literal[1] = 1
+    instruction: str = Field(min_length=1)
+    cameras: list[str] = Field(min_length=1, description="camera names; files are camera_<name>.json etc.")
+    source: str = Field("capture", description="where the observation came from: capture, sim, ...")
+    depth_units: Literal["m"] = "m"
+
+
+class CameraArtifact(Artifact):
+    """observation/camera_<cam>.json: pinhole intrinsics and the camera pose (OpenCV axes)."""
+
+    name: ClassVar[str] = "camera"
+    schema_name: Literal["omnimanip/camera"] = Field("omnimanip/camera", alias="schema")
+    version: Literal[1] = 1
+    camera: str
+    K: Mat3
+    T_world_cam: Mat4
+    width: int = Field(gt=0)
+    height: int = Field(gt=0)
+
+
+# ---------------------------------------------------------------- segment
+
+
+class InstanceMask(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    camera: str
+    pixels: int = Field(ge=0, description="pixels of the instance visible in this camera")
+    bbox_xyxy: list[int] | None = Field(None, description="pixel bounding box, inclusive")
+
+
+class Instance(BaseModel):
+    """A foreground object found by segment, with descriptors a reasoner can match nouns to."""
+
+    model_config = ConfigDict(extra="forbid")
+    id: int = Field(ge=1, description="instance id; label value in masks_<cam>.npz")
+    label: str | None = Field(None, description="a name when the backend knows one (oracle, grounded_sam)")
+    point_count: int = Field(ge=0)
+    center: Vec3
+    bbox_min: Vec3
+    bbox_max: Vec3
+    extents: Vec3 = Field(description="size along the gravity-aligned principal axes (long, short, height), m")
+    height: float = Field(ge=0)
+    aspect: float = Field(ge=0, description="height / largest horizontal extent")
+    open_top: bool = Field(description="a cavity open at the top (cup, bin, vase)")
+    mean_color: Color = Field(description="mean RGB in 0..1")
+    color_name: str
+    masks: list[InstanceMask] = Field(default_factory=list)
+    flagged: str | None = Field(None, description="why this instance is unreliable (too few points...)")
+
+
+class SupportPlane(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    normal: Unit3
+    offset: float = Field(description="plane n.x + offset = 0")
+    inliers: int = Field(ge=0)
+
+
+class InstancesArtifact(Artifact):
+    """segment/instances.json."""
+
+    name: ClassVar[str] = "instances"
+    schema_name: Literal["omnimanip/instances"] = Field("omnimanip/instances", alias="schema")
+    version: Literal[1] = 1
+    backend: str
+    plane: SupportPlane | None = None
+    instances: list[Instance]
+    skipped: list[str] = Field(default_factory=list, description="clusters dropped and why")
+
+
+class PlanObject(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    instance_id: int = Field(ge=1)
+    label: str = Field(min_length=1)
+    role: Literal["active", "passive", "both"]
+
+
+class PlanStage(BaseModel):
+    """One stage S_i = {action, active, passive}; active None means the robot's gripper."""
+
+    model_config = ConfigDict(extra="forbid")
+    index: int = Field(ge=0)
+    action: str = Field(min_length=1)
+    active: str | None = Field(description="label of the active object; null = the gripper itself")
+    passive: str | None = Field(description="label of the passive object; null when there is none")
+
+
+class TaskPlanArtifact(Artifact):
+    """segment/task_plan.json: the task's objects and its ordered stages."""
+
+    name: ClassVar[str] = "task_plan"
+    schema_name: Literal["omnimanip/task_plan"] = Field("omnimanip/task_plan", alias="schema")
+    version: Literal[1] = 1
+    instruction: str
+    reasoner: str
+    objects: list[PlanObject] = Field(min_length=1)
+    stages: list[PlanStage] = Field(min_length=1)
+    obstacles: list[int] = Field(default_factory=list, description="instance ids that are not task objects")
+
+
+# ---------------------------------------------------------------- mesh
+
+
+class MeshEntry(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    instance_id: int = Field(ge=1)
+    label: str | None = None
+    file: str = Field(description="PLY path relative to the run directory, world frame")
+    vertices: int = Field(ge=0)
+    faces: int = Field(ge=0)
+    watertight: bool
+    method: str
+    completion: Literal["rotational", "mirror", "none"] = "none"
+    flagged: str | None = None
+
+
+class MeshesArtifact(Artifact):
+    """mesh/meshes.json."""
+
+    name: ClassVar[str] = "meshes"
+    schema_name: Literal["omnimanip/meshes"] = Field("omnimanip/meshes", alias="schema")
+    version: Literal[1] = 1
+    backend: str
+    meshes: list[MeshEntry]
+
+
+# ---------------------------------------------------------------- canonicalize
+
+
+class ObjectPose(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    instance_id: int = Field(ge=1)
+    label: str | None = None
+    T_world_canon: Mat4
+    extents: Vec3 = Field(description="size along canonical x, y, z (z up), m")
+    symmetry: Literal["rotational", "bilateral", "none"]
+    up_axis: Unit3 = Field(description="canonical z in the world frame")
+    file: str = Field(description="mesh in the canonical frame, relative path")
+
+
+class PosesArtifact(Artifact):
+    """canonicalize/poses.json."""
+
+    name: ClassVar[str] = "poses"
+    schema_name: Literal["omnimanip/poses"] = Field("omnimanip/poses", alias="schema")
+    version: Literal[1] = 1
+    backend: str
+    objects: list[ObjectPose]
+
+
+# ---------------------------------------------------------------- primitives
+
+
+class InteractionPoint(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    id: str
+    object: str = Field(description="label of the object the point belongs to")
+    p_canon: Vec3
+    p_world: Vec3
+    visible: bool = Field(description="visible and tangible (image grounded) or invisible (canonical views)")
+    caption: str = ""
+    score: float = 1.0
+    source: str = Field("", description="grid label or view that grounded it")
+
+
+class PointsArtifact(Artifact):
+    """primitives/points.json."""
+
+    name: ClassVar[str] = "points"
+    schema_name: Literal["omnimanip/points"] = Field("omnimanip/points", alias="schema")
+    version: Literal[1] = 1
+    points: list[InteractionPoint]
+
+
+class InteractionDirection(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    id: str
+    object: str
+    v_canon: Unit3
+    v_world: Unit3
+    caption: str = ""
+    score: float = Field(0.0, description="relevance of the caption to the task, 0..1")
+
+
+class DirectionsArtifact(Artifact):
+    """primitives/directions.json."""
+
+    name: ClassVar[str] = "directions"
+    schema_name: Literal["omnimanip/directions"] = Field("omnimanip/directions", alias="schema")
+    version: Literal[1] = 1
+    directions: list[InteractionDirection]
+
+
+class Primitive(BaseModel):
+    """O = {p, v} in the object's canonical frame; object None = the gripper."""
+
+    model_config = ConfigDict(extra="forbid")
+    object: str | None
+    point: Vec3
+    direction: Unit3
+
+
+class Constraint(BaseModel):
+    """C = {O_active, O_passive, d, theta}."""
+
+    model_config = ConfigDict(extra="forbid")
+    id: str
+    stage_index: int = Field(ge=0)
+    active: Primitive
+    passive: Primitive
+    distance: float = Field(ge=0, description="target distance between the interaction points, m")
+    angle_deg: float = Field(ge=0, le=180, description="target angle between the interaction directions")
+    score: float = 0.0
+
+
+class StageConstraints(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    stage_index: int = Field(ge=0)
+    action: str
+    candidates: list[Constraint] = Field(description="ordered list K_i, best first")
+
+
+class ConstraintsArtifact(Artifact):
+    """primitives/constraints.json."""
+
+    name: ClassVar[str] = "constraints"
+    schema_name: Literal["omnimanip/constraints"] = Field("omnimanip/constraints", alias="schema")
+    version: Literal[1] = 1
+    stages: list[StageConstraints]
+
+
+# ---------------------------------------------------------------- rrc
+
+
+class RRCIteration(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    k: int = Field(ge=1)
+    phase: Literal["initial", "refine"]
+    candidate: Constraint
+    render: str | None = Field(None, description="rendered outcome image, relative path")
+    verdict: Literal["success", "failure", "refine"]
+    reason: str
+
+
+class RRCStage(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    stage_index: int = Field(ge=0)
+    iterations: list[RRCIteration]
+    accepted: Constraint | None
+    failed: bool
+
+
+class RRCArtifact(Artifact):
+    """rrc/rrc.json: every Resample-Render-Check iteration per stage."""
+
+    name: ClassVar[str] = "rrc"
+    schema_name: Literal["omnimanip/rrc"] = Field("omnimanip/rrc", alias="schema")
+    version: Literal[1] = 1
+    checker: str
+    stages: list[RRCStage]
+
+
+# ---------------------------------------------------------------- solve
+
+
+class Grasp(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    object: str
+    T_world_ee: Mat4
+    width: float = Field(ge=0)
+    score: float
+
+
+class PlanStep(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    stage_index: int = Field(ge=0)
+    action: str
+    grasp: Grasp | None = None
+    pre_target: Mat4 | None = None
+    target: Mat4
+    gripper: Literal["open", "close", "keep"]
+    constraint_id: str | None = None
+    losses: dict[str, float] = Field(default_factory=dict)
+
+
+class PlanArtifact(Artifact):
+    """solve/plan.json; the joint-space or Cartesian trajectory is in trajectory.npz."""
+
+    name: ClassVar[str] = "plan"
+    schema_name: Literal["omnimanip/plan"] = Field("omnimanip/plan", alias="schema")
+    version: Literal[1] = 1
+    stages: list[PlanStep]
+
+
+# ---------------------------------------------------------------- execute
+
+
+class StageOutcome(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    stage_index: int = Field(ge=0)
+    outcome: Literal["success", "failure", "skipped"]
+    replans: int = Field(ge=0)
+    tracking_error_mm: float | None = None
+    duration_s: float = Field(ge=0)
+    message: str = ""
+
+
+class ExecutionArtifact(Artifact):
+    """execute/execution.json."""
+
+    name: ClassVar[str] = "execution"
+    schema_name: Literal["omnimanip/execution"] = Field("omnimanip/execution", alias="schema")
+    version: Literal[1] = 1
+    success: bool
+    stages: list[StageOutcome]
+    replans: int = Field(ge=0)
+    tracking_error_mm: float | None = None
+    sim_seconds: float | None = None
+
+
+# ---------------------------------------------------------------- manifest
+
+
+class StageRecord(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    status: Literal["done", "failed", "running"]
+    backend: str | None = None
+    params_hash: str
+    inputs: dict[str, str] = Field(default_factory=dict, description="relative path -> sha256")
+    outputs: dict[str, str] = Field(default_factory=dict, description="relative path -> sha256")
+    started_at: str
+    duration_s: float | None = None
+    error: str | None = None
+    pid: int | None = None
+
+
+class ManifestArtifact(Artifact):
+    """manifest.json: the state of every stage that has run."""
+
+    name: ClassVar[str] = "manifest"
+    schema_name: Literal["omnimanip/manifest"] = Field("omnimanip/manifest", alias="schema")
+    version: Literal[1] = 1
+    stages: dict[str, StageRecord] = Field(default_factory=dict)
+
+
+ARTIFACT_MODELS: dict[str, type[Artifact]] = {
+    m.name: m
+    for m in (
+        TaskArtifact, CameraArtifact, InstancesArtifact, TaskPlanArtifact, MeshesArtifact, PosesArtifact,
+        PointsArtifact, DirectionsArtifact, ConstraintsArtifact, RRCArtifact, PlanArtifact,
+        ExecutionArtifact, ManifestArtifact,
+    )
+}

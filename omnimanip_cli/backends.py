@@ -1,0 +1,44 @@
+"""Backend registry: a plain dict per stage (or per seat, e.g. "reasoner"), name -> factory.
+
+Built-in backends register on import of their stage module; third parties add theirs through the
+``omnimanip.backends`` entry point group, whose callables receive ``register``.
+"""
+
+from __future__ import annotations
+
+from importlib import metadata
+from typing import Any, Callable
+
+from omnimanip_cli.artifacts.errors import BadInputError
+
+Factory = Callable[..., Any]
+BACKENDS: dict[str, dict[str, Factory]] = {}
+_entry_points_loaded = False
+
+
+def register(seat: str, name: str) -> Callable[[Factory], Factory]:
+    def deco(factory: Factory) -> Factory:
+        BACKENDS.setdefault(seat, {})[name] = factory
+        return factory
+
+    return deco
+
+
+def _load_entry_points() -> None:
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    _entry_points_loaded = True
+    for ep in metadata.entry_points(group="omnimanip.backends"):
+        ep.load()(register)
+
+
+def get_backend(seat: str, name: str) -> Factory:
+    table = BACKENDS.get(seat, {})
+    if name not in table:
+        _load_entry_points()
+        table = BACKENDS.get(seat, {})
+    if name not in table:
+        known = ", ".join(sorted(table)) or "none"
+        raise BadInputError(None, f"unknown {seat} backend {name!r} (known: {known})", field=f"{seat}.backend")
+    return table[name]

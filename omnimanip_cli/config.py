@@ -1,0 +1,119 @@
+"""The run configuration: one YAML file, typed, every key defaulted, ``--set section.key=value`` overrides.
+
+Each stage's params hash is computed from the sections that stage declares (its own, plus
+``reasoner`` for the stages that ask it), so editing one stage's setting leaves earlier stages up to date.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from omnimanip_cli.artifacts.errors import BadInputError
+from omnimanip_cli.perception.config import CanonicalizeConfig, MeshConfig, SegmentConfig
+from omnimanip_cli.reasoning.config import ReasonerConfig
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class PrimitivesConfig(_Section):
+    backend: str = Field("reasoner", description="reasoner: ask the configured reasoner")
+    grid_size: int = Field(8, ge=2, description="cells per side of the labelled Cartesian grid")
+
+
+class RRCConfig(_Section):
+    checker: str = Field("geometric", description="geometric | reasoner")
+    refine_samples: int = Field(6, ge=1, description="directions resampled in a cone on 'refine'")
+    cone_deg: float = Field(20.0, gt=0, le=90)
+
+
+class SolveConfig(_Section):
+    grasp: str = Field("antipodal", description="antipodal | oracle")
+    collision_margin: float = Field(0.02, ge=0)
+
+
+class ExecuteConfig(_Section):
+    backend: str = Field("sim", description="sim")
+    closed_loop: bool = True
+    max_replans: int = Field(3, ge=0)
+
+
+class VizConfig(_Section):
+    enabled: bool = Field(True, description="log every stage to RUN/recording.rrd")
+
+
+class RunConfig(_Section):
+    segment: SegmentConfig = SegmentConfig()
+    mesh: MeshConfig = MeshConfig()
+    canonicalize: CanonicalizeConfig = CanonicalizeConfig()
+    primitives: PrimitivesConfig = PrimitivesConfig()
+    rrc: RRCConfig = RRCConfig()
+    solve: SolveConfig = SolveConfig()
+    execute: ExecuteConfig = ExecuteConfig()
+    reasoner: ReasonerConfig = ReasonerConfig()
+    viz: VizConfig = VizConfig()
+
+    def section(self, name: str) -> dict[str, Any]:
+        return getattr(self, name).model_dump(mode="json")
+
+
+def _parse_value(text: str) -> Any:
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+
+
+def apply_override(data: dict[str, Any], assignment: str) -> None:
+    """Apply one ``a.b.c=value`` override in place (value parsed as YAML)."""
+    if "=" not in assignment:
+        raise BadInputError(None, f"override {assignment!r} must look like section.key=value", field="--set")
+    key, value = assignment.split("=", 1)
+    parts = [p for p in key.strip().split(".") if p]
+    if not parts:
+        raise BadInputError(None, f"override {assignment!r} has an empty key", field="--set")
+    node = data
+    for p in parts[:-1]:
+        child = node.setdefault(p, {})
+        if not isinstance(child, dict):
+            raise BadInputError(None, f"{'.'.join(parts)}: {p} is not a section", field="--set")
+        node = child
+    node[parts[-1]] = _parse_value(value)
+
+
+def build_config(data: dict[str, Any], source: Path | None = None) -> RunConfig:
+    try:
+        return RunConfig.model_validate(data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        field = ".".join(str(p) for p in err["loc"])
+        raise BadInputError(source, err["msg"], field=field) from e
+
+
+def load_config_data(path: Path) -> dict[str, Any]:
+    path = Path(path)
+    if not path.is_file():
+        raise BadInputError(path, "config file not found")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise BadInputError(path, f"not valid YAML ({e})") from e
+    if not isinstance(data, dict):
+        raise BadInputError(path, "a config file must be a mapping of sections")
+    return data
+
+
+def resolve_config(base: Path | None, overrides: list[str] | None = None) -> RunConfig:
+    data = load_config_data(base) if base is not None else {}
+    for o in overrides or []:
+        apply_override(data, o)
+    return build_config(data, base)
+
+
+def dump_config(config: RunConfig) -> str:
+    return yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False)

@@ -1,0 +1,82 @@
+"""Environment protocol.
+
+The pipeline talks only to this interface; the MuJoCo world in ``omnimanip_cli.sim`` is one
+implementation, a real robot adapter is another. Poses are 4x4 homogeneous matrices in the world
+frame (metres); cameras use OpenCV axes (x right, y down, z forward).
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class EnvironmentError_(RuntimeError):
+    """Raised by an environment for a command it cannot carry out (e.g. an unreachable pose)."""
+
+
+@dataclass
+class CameraFrame:
+    """One RGB-D image with its camera model, in the form ``omnimanip init`` writes."""
+
+    name: str
+    rgb: np.ndarray  # (H, W, 3) uint8
+    depth: np.ndarray  # (H, W) float32 metres along the optical axis; 0 = no reading
+    K: np.ndarray  # (3, 3) intrinsics
+    T_world_cam: np.ndarray  # (4, 4) camera pose in the world, OpenCV axes
+
+    @property
+    def width(self) -> int:
+        return int(self.rgb.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.rgb.shape[0])
+
+
+@dataclass
+class Observation:
+    """Everything an environment shows the pipeline at one instant."""
+
+    instruction: str
+    cameras: dict[str, CameraFrame]
+    time: float = 0.0
+    extra: dict[str, object] = field(default_factory=dict)
+
+
+class Environment(abc.ABC):
+    """A robot (real or simulated) with RGB-D cameras, commanded by end-effector pose."""
+
+    @abc.abstractmethod
+    def reset(self, seed: int) -> Observation:
+        """Start a new episode from ``seed`` and return the first observation."""
+
+    @abc.abstractmethod
+    def observe(self) -> Observation:
+        """RGB-D of every camera now."""
+
+    @abc.abstractmethod
+    def command(self, ee_pose_target: np.ndarray, gripper: float) -> None:
+        """Set the end-effector (TCP) pose target (4x4, world) and the gripper opening (0 closed .. 1 open).
+
+        Raises ``EnvironmentError_`` when the target is unreachable.
+        """
+
+    @abc.abstractmethod
+    def step(self, seconds: float) -> None:
+        """Advance time by ``seconds`` while tracking the last command."""
+
+    @property
+    @abc.abstractmethod
+    def time(self) -> float:
+        """Seconds since reset."""
+
+    @abc.abstractmethod
+    def ee_pose(self) -> np.ndarray:
+        """Current TCP pose (4x4, world)."""
+
+    @abc.abstractmethod
+    def gripper_state(self) -> float:
+        """Current gripper opening, 0 closed .. 1 open."""

@@ -1,0 +1,18 @@
+"""Typed configuration of the reasoner (the VLM seat)."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class ReasonerConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    backend: str = Field("rules", description="rules | openai | replay")
+    model: str = "gpt-4o"
+    base_url: str | None = Field(None, description="OpenAI-compatible endpoint; None = the package default")
+    api_key_env: str = Field("OPENAI_API_KEY", description="environment variable holding the key")
+    temperature: float = 0.0
+    timeout_s: float = Field(60.0, gt=0)
+    max_retries: int = Field(3, ge=0)
+    replay_dir: str | None = Field(None, description="folder of recorded request/answer files (replay)")

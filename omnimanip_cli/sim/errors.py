@@ -1,0 +1,28 @@
+"""Exceptions of the simulation package."""
+
+from __future__ import annotations
+
+from omnimanip_cli.environment.protocol import EnvironmentError_
+
+
+class SimError(RuntimeError):
+    """Base class for every error the simulator raises on purpose."""
+
+
+class SimConfigError(SimError, ValueError):
+    """A bad parameter (elevation, image size, scene file ...); the message names the field."""
+
+
+class UnknownTaskError(SimError, KeyError):
+    """A task id that is not registered; the message lists the known ids."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class IKError(SimError, EnvironmentError_):
+    """An end-effector target the inverse kinematics could not reach (residuals in the message)."""
+
+
+class SceneMismatchError(SimError):
+    """A scene rebuilt from scene.json does not match the parameters stored in it."""

@@ -1,0 +1,53 @@
+"""The stage interface. A stage reads artifacts, calls domain code, writes artifacts; nothing more.
+
+Every stage implements two methods: ``run`` (write its outputs into ``ctx.out``, a staging folder
+the runner swaps into place only on success) and ``log`` (log its artifacts to rerun).
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, ClassVar
+
+from omnimanip_cli.artifacts.rundir import RunDir
+from omnimanip_cli.config import RunConfig
+from omnimanip_cli.viz.recorder import Recorder
+
+
+class StageFailed(Exception):
+    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed."""
+
+    exit_code = 1
+
+
+class NotBuiltError(StageFailed):
+    """A stage or backend whose algorithm is not built; the message names what is missing."""
+
+
+@dataclass
+class StageContext:
+    run: RunDir
+    config: RunConfig
+    out: Path  # staging folder; becomes RUN/<stage>/ when run() returns
+    progress: Callable[[str], None] = field(default=lambda msg: None)
+
+
+class Stage(abc.ABC):
+    name: ClassVar[str]
+    requires: ClassVar[tuple[str, ...]]  # "observation", "sim" or earlier stage names whose folders it reads
+    sections: ClassVar[tuple[str, ...]]  # config sections whose values make the params hash
+
+    def backend(self, config: RunConfig) -> str:
+        """The backend this configuration selects (recorded in the manifest)."""
+        section = getattr(config, self.name, None)
+        return str(getattr(section, "backend", getattr(section, "checker", "default")))
+
+    @abc.abstractmethod
+    def run(self, ctx: StageContext) -> None:
+        """Compute the stage and write its artifacts under ``ctx.out``."""
+
+    @abc.abstractmethod
+    def log(self, run: RunDir, rec: Recorder) -> None:
+        """Log this stage's artifacts (already in RUN/<stage>/) under ``/<stage>/...``."""
