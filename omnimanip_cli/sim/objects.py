@@ -25,7 +25,7 @@ from typing import Literal
 
 import numpy as np
 
-from omnimanip_cli.sim.transforms import fmt, quat_from_matrix, rot_x, rot_y, rot_z
+from omnimanip_cli.sim.transforms import fmt, quat_from_matrix, rot_x, rot_y
 
 Vec = Sequence[float] | np.ndarray
 
@@ -405,12 +405,3 @@ def distractor(kind: str, name: str, scale: float, rgba: Vec) -> tuple[Body, tup
         add_open_cylinder(body, "", r, h, 0.005, 0.006, rgba, n_walls=12, density=500.0)
         return body, (2 * r, 2 * r, h), r
     raise ValueError(f"unknown distractor kind {kind!r}; known: {', '.join(DISTRACTOR_KINDS)}")
-
-
-def yaw_quat(yaw: float) -> np.ndarray:
-    """Alias of :func:`quat_z` for placing objects: their yaw about world +z."""
-    return quat_z(yaw)
-
-
-def rotation_about_z(yaw: float) -> np.ndarray:
-    return rot_z(yaw)
