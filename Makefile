@@ -1,0 +1,88 @@
+# omnimanip: set-up, demo, tests, and the pipeline's stages as file targets on a run directory.
+#   make demo                          set up, run the pipeline on a committed capture, say where results are
+#   make test                          set up, run the test suite
+#   make RUN=runs/x segment            run one stage (and what it needs) when stale
+#   make RUN=runs/x TASK=pour_tea all  capture a simulated task into runs/x when it has no observation, run all
+#   make RUN=runs/x status             what is up to date, what is stale and why
+# Each stage target is the file RUN/.stamps/<stage>, rewritten only when that stage's outputs change,
+# so make rebuilds exactly what is stale; ARGS passes options (e.g. ARGS="--set segment.backend=oracle").
+
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+OMNI := $(BIN)/omnimanip
+RUN ?= runs/demo
+TASK ?=
+SEED ?= 0
+ARGS ?=
+DEMO_FIXTURE ?= fixtures/sim_pick_cup_on_dish_s0
+DEMO_TO ?= canonicalize
+STAGES := segment mesh canonicalize primitives rrc solve execute
+S := $(RUN)/.stamps
+export MUJOCO_GL ?= egl
+
+.PHONY: setup demo test lint bench status all observation $(STAGES)
+
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	@if ! ldconfig -p 2>/dev/null | grep -q libusb-1.0.so.0; then \
+	  echo "setup: open3d needs the Debian package libusb-1.0-0; installing it with apt-get"; \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq libusb-1.0-0; \
+	  else sudo apt-get update -qq && sudo apt-get install -y -qq libusb-1.0-0; fi; \
+	fi
+	@test -x $(BIN)/python || (echo "setup: creating $(VENV)"; $(PYTHON) -m venv $(VENV))
+	@echo "setup: installing torch 2.13.0 (CPU build) first, then omnimanip with its dev extras"
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q torch==2.13.0
+	$(BIN)/python -m pip install -q -e '.[dev]'
+	@touch $@
+
+demo: setup
+	@rm -rf runs/demo
+	$(OMNI) run $(DEMO_FIXTURE) --out runs/demo --to $(DEMO_TO)
+	$(OMNI) validate runs/demo
+	$(OMNI) status runs/demo
+	@echo
+	@echo "demo results: runs/demo (artifacts per stage; recording: runs/demo/recording.rrd, open with 'rerun runs/demo/recording.rrd' or 'omnimanip view runs/demo')"
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+lint: setup
+	$(BIN)/ruff check omnimanip_cli tests
+
+bench: setup
+	$(OMNI) sim bench
+
+# ---------------------------------------------------------------- stages on RUN
+observation: setup
+	@if [ ! -f $(RUN)/observation/task.json ]; then \
+	  if [ -z "$(TASK)" ]; then echo "$(RUN) has no observation: give TASK=<id> (omnimanip sim list) or use omnimanip init"; exit 2; fi; \
+	  $(OMNI) sim capture $(TASK) --seed $(SEED) --out $(RUN); \
+	fi
+
+status: observation
+	$(OMNI) status $(RUN) $(ARGS)
+
+all: execute
+
+$(STAGES): observation
+	@$(OMNI) status $(RUN) --stamps $(ARGS)
+	@$(MAKE) --no-print-directory RUN=$(RUN) ARGS='$(ARGS)' $(S)/$@
+
+$(S)/segment: $(S)/observation $(S)/segment.params
+	$(OMNI) segment $(RUN) $(ARGS)
+$(S)/mesh: $(S)/segment $(S)/mesh.params
+	$(OMNI) mesh $(RUN) $(ARGS)
+$(S)/canonicalize: $(S)/mesh $(S)/canonicalize.params
+	$(OMNI) canonicalize $(RUN) $(ARGS)
+$(S)/primitives: $(S)/canonicalize $(S)/primitives.params
+	$(OMNI) primitives $(RUN) $(ARGS)
+$(S)/rrc: $(S)/primitives $(S)/rrc.params
+	$(OMNI) rrc $(RUN) $(ARGS)
+$(S)/solve: $(S)/rrc $(S)/solve.params
+	$(OMNI) solve $(RUN) $(ARGS)
+$(S)/execute: $(S)/solve $(S)/execute.params
+	$(OMNI) execute $(RUN) $(ARGS)
