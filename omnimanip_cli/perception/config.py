@@ -12,9 +12,20 @@ class _Section(BaseModel):
 class GeometricSegmentParams(_Section):
     voxel_size: float = Field(0.004, gt=0, description="fused-cloud voxel size, m")
     plane_distance: float = Field(0.006, gt=0, description="RANSAC inlier distance to the support plane, m")
+    plane_iterations: int = Field(400, ge=10, description="RANSAC iterations of the plane fit")
+    up_prior: list[float] | None = Field([0.0, 0.0, 1.0], description="expected world up; the support plane's "
+                                         "normal must lie within up_tolerance_deg of it (null: largest plane)")
+    up_tolerance_deg: float = Field(30.0, gt=0, le=90)
     min_height: float = Field(0.008, ge=0, description="points lower than this above the plane are the table")
-    cluster_eps: float = Field(0.012, gt=0, description="DBSCAN neighbourhood, m")
+    max_height: float = Field(0.6, gt=0, description="points higher than this above the plane are ignored")
+    mask_min_height: float = Field(0.002, ge=0, description="pixels this high above the plane may join a "
+                                   "mask (the foot of an object below min_height)")
+    cluster_eps: float = Field(0.012, gt=0, description="clustering neighbourhood, m")
     min_points: int = Field(30, ge=1, description="clusters with fewer points are skipped and listed")
+    max_extent: float = Field(0.6, gt=0, description="clusters larger than this (robot arm, background) are "
+                              "skipped, m")
+    min_mask_pixels: int = Field(20, ge=1, description="an instance seen by fewer pixels in every camera is "
+                                 "flagged")
 
 
 class GroundedSamParams(_Section):
@@ -24,6 +35,7 @@ class GroundedSamParams(_Section):
     prompt: str = "object."
     box_threshold: float = 0.3
     text_threshold: float = 0.25
+    device: str = Field("cpu", description="torch device of both models")
 
 
 class SegmentConfig(_Section):
@@ -33,12 +45,18 @@ class SegmentConfig(_Section):
 
 
 class CompletionMeshParams(_Section):
-    symmetry_tolerance: float = Field(0.25, gt=0, description="max relative radius spread to call an object "
-                                      "rotationally symmetric")
+    symmetry_tolerance: float = Field(0.1, gt=0, description="max relative radius deviation (80th percentile) "
+                                      "to call an object rotationally symmetric about the up axis")
+    voxel_size: float = Field(0.003, gt=0, description="voxel size of the volumetric surface, m")
+    min_points: int = Field(50, ge=4, description="instances with fewer fused points get no mesh (flagged)")
+    free_space_margin: float = Field(0.006, ge=0, description="a completed point this far in front of the "
+                                     "observed depth contradicts the view and is dropped, m")
+    smoothing: float = Field(0.8, ge=0, description="Gaussian smoothing of the occupancy, in voxels")
 
 
 class GeneratorMeshParams(_Section):
     weights_path: str | None = Field(None, description="local folder of a TripoSR-style checkpoint")
+    device: str = "cpu"
 
 
 class MeshConfig(_Section):
@@ -50,3 +68,8 @@ class MeshConfig(_Section):
 class CanonicalizeConfig(_Section):
     backend: str = Field("geometric", description="geometric | oracle | genpose")
     genpose_weights_path: str | None = None
+    surface_samples: int = Field(4000, ge=100, description="mesh surface samples for axes and sign rules")
+    rotational_tolerance: float = Field(0.1, gt=0, description="max relative radius deviation of a "
+                                        "rotationally symmetric object")
+    bilateral_tolerance: float = Field(0.15, gt=0, description="max mean mirror distance / size of a "
+                                       "bilaterally symmetric object")

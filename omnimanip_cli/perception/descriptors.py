@@ -1,0 +1,106 @@
+"""Shape and colour descriptors of an instance, the words a reasoner can match nouns against."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from omnimanip_cli.perception.plane import Plane
+
+# (name, RGB 0..1) of the colours a person would use; the nearest in hue/lightness wins
+_HUES: list[tuple[str, float]] = [("red", 0.0), ("orange", 30.0), ("yellow", 55.0), ("green", 120.0),
+                                  ("teal", 180.0), ("blue", 220.0), ("purple", 280.0), ("pink", 330.0),
+                                  ("red", 360.0)]
+
+
+@dataclass
+class ShapeDescriptors:
+    center: np.ndarray  # world, centre of the oriented box
+    extents: np.ndarray  # long, short, height (m)
+    axes: np.ndarray  # (3, 3) columns: long axis, short axis, up (world)
+    height: float
+    aspect: float
+    open_top: bool
+
+
+def color_name(rgb: np.ndarray) -> str:
+    """A colour word for an RGB triple in 0..1 (HSV rules: greys by value, colours by hue)."""
+    r, g, b = (float(c) for c in np.clip(rgb, 0.0, 1.0))
+    hsv = cv2.cvtColor(np.array([[[r, g, b]]], np.float32), cv2.COLOR_RGB2HSV)[0, 0]
+    hue, sat, val = float(hsv[0]), float(hsv[1]), float(hsv[2])
+    if val < 0.22:
+        return "dark"
+    if sat < 0.2:
+        return "white" if val > 0.75 else "grey"
+    if 15.0 <= hue < 45.0 and val < 0.6:
+        return "brown"
+    return min(_HUES, key=lambda h: abs(h[1] - hue))[0]
+
+
+def robust_color(colors: np.ndarray) -> np.ndarray:
+    """Mean colour of the brighter half of the points: shading darkens faces turned from the light."""
+    if len(colors) == 0:
+        return np.zeros(3)
+    value = colors.max(axis=1)
+    return colors[value >= np.median(value)].mean(axis=0)
+
+
+def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray | None = None) -> ShapeDescriptors:
+    """Gravity-aligned oriented box (min-area rectangle of the footprint) and the cavity test.
+
+    ``viewpoints``: (N, 3) position of the camera that saw each point, for the cavity test.
+    """
+    T = plane.frame(points.mean(axis=0))
+    local = (points - T[:3, 3]) @ T[:3, :3]
+    (cx, cy), (w, h), angle = cv2.minAreaRect(local[:, :2].astype(np.float32))
+    a = np.radians(angle)
+    d1 = np.array([np.cos(a), np.sin(a)])
+    d2 = np.array([-np.sin(a), np.cos(a)])
+    if h > w:
+        w, h, d1, d2 = h, w, d2, -d1
+    top = float(max(local[:, 2].max(), 0.0))
+    axes = np.stack([T[:3, :2] @ d1, T[:3, :2] @ d2, plane.normal], axis=1)
+    center = T[:3, 3] + T[:3, :2] @ np.array([cx, cy]) + plane.normal * top / 2.0
+    extents = np.array([max(w, 1e-4), max(h, 1e-4), max(top, 1e-4)])
+    open_top = False
+    if viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02:
+        open_top = inward_facing_fraction(points, viewpoints, center, plane.normal) > 0.12
+    return ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
+                            aspect=float(top / max(w, 1e-4)), open_top=bool(open_top))
+
+
+def view_oriented_normals(points: np.ndarray, viewpoints: np.ndarray, radius: float = 0.01) -> np.ndarray:
+    """Surface normals (open3d, local PCA) turned towards the camera that saw each point."""
+    import open3d as o3d
+
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=20))
+    n = np.asarray(pcd.normals)
+    flip = np.einsum("ij,ij->i", n, viewpoints - points) < 0
+    n[flip] *= -1.0
+    return n
+
+
+def inward_facing_fraction(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray,
+                           up: np.ndarray) -> float:
+    """Share of the upper points whose visible side faces the vertical axis through ``center``.
+
+    On a convex solid every visible surface faces away from its axis; the inner wall of a cup, bin
+    or vase, seen through the opening, faces towards it.
+    """
+    if len(points) < 20:
+        return 0.0
+    n = view_oriented_normals(points, viewpoints)
+    radial = points - center
+    radial -= np.outer(radial @ up, up)
+    n_h = n - np.outer(n @ up, up)
+    rn = np.linalg.norm(radial, axis=1) * np.linalg.norm(n_h, axis=1)
+    ok = (np.linalg.norm(n_h, axis=1) > 0.7) & (rn > 1e-9)  # wall points only: top faces say nothing
+    h = (points - center) @ up
+    upper = ok & (h > -0.2 * (h.max() - h.min()))
+    if upper.sum() < 10:
+        return 0.0
+    cos = np.einsum("ij,ij->i", radial[upper], n_h[upper]) / rn[upper]
+    return float(np.mean(cos < -0.5))

@@ -1,0 +1,56 @@
+"""A closed surface around a completed object cloud: occupancy volume, filled, iso-surfaced (open3d).
+
+The cloud marks voxels; a closing (dilate, fill, erode) joins the samples into one shell, the
+footprint on the support plane closes the bottom, enclosed space is filled (a box becomes solid;
+a cup stays open at the top), and open3d's flying-edges iso-surface of the smoothed volume is
+closed by construction because the volume is padded with empty space.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+PAD = 3
+
+
+def occupancy(local: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
+    """(bool grid [x, y, z], world-of-index origin) with PAD empty voxels on every side."""
+    lo = local.min(axis=0) - PAD * voxel
+    idx = np.floor((local - lo) / voxel).astype(np.int64)
+    shape = idx.max(axis=0) + PAD + 1
+    grid = np.zeros(shape, bool)
+    grid[idx[:, 0], idx[:, 1], idx[:, 2]] = True
+    return grid, lo
+
+
+def solidify(grid: np.ndarray, lo: np.ndarray, voxel: float, base_height: float = 0.01) -> np.ndarray:
+    """Closing, a bottom cap from the footprint of the lowest ``base_height``, then hole filling."""
+    ball = ndimage.generate_binary_structure(3, 1)
+    g = ndimage.binary_dilation(grid, ball)
+    z0 = int(np.clip(np.floor(-lo[2] / voxel), 0, g.shape[2] - 1))  # index of the support plane (local z = 0)
+    occupied_z = np.flatnonzero(g.any(axis=(0, 1)))
+    if len(occupied_z):
+        start = max(z0, int(occupied_z[0]))
+        stop = start + max(1, int(round(base_height / voxel)))
+        footprint = ndimage.binary_fill_holes(g[:, :, start:stop].any(axis=2))
+        g[:, :, start:start + 2] |= footprint[:, :, None]
+    g = ndimage.binary_fill_holes(g)
+    g = ndimage.binary_erosion(g, ball, border_value=0)
+    return g | grid
+
+
+def closed_surface(local: np.ndarray, voxel: float, smoothing: float = 0.8) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (N, 3) local frame, faces (M, 3)) of the iso-surface around the solidified occupancy."""
+    import open3d as o3d
+
+    grid, lo = occupancy(local, voxel)
+    solid = solidify(grid, lo, voxel).astype(np.float32)
+    if smoothing > 0:
+        solid = ndimage.gaussian_filter(solid, smoothing)
+    # open3d indexes the volume [z, y, x] and puts the voxel centre [k, j, i] at (i, j, k)
+    mesh = o3d.t.geometry.TriangleMesh.create_isosurfaces(o3d.core.Tensor(np.ascontiguousarray(solid.transpose(2, 1, 0))),
+                                                          [0.5])
+    v = mesh.vertex.positions.numpy().astype(np.float64)
+    f = mesh.triangle.indices.numpy().astype(np.int64)
+    return (v + 0.5) * voxel + lo, f
