@@ -6,8 +6,9 @@ Built-in backends register on import of their stage module; third parties add th
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from importlib import metadata
-from typing import Any, Callable
+from typing import Any
 
 from omnimanip_cli.artifacts.errors import BadInputError
 

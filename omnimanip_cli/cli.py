@@ -5,7 +5,6 @@ from __future__ import annotations
 import shutil
 import sys
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -25,7 +24,7 @@ def _fail(e: Exception) -> None:
     raise typer.Exit(code=getattr(e, "exit_code", 2))
 
 
-def _progress_printer() -> "callable":
+def _progress_printer() -> callable:
     interactive = sys.stderr.isatty()
 
     def show(msg: str) -> None:
@@ -58,8 +57,8 @@ def _record_if_enabled(run: RunDir, config) -> None:
         write_recording(run)
 
 
-def _run_stages(run_dir: Path, stages: list[str], config_file: Optional[Path], overrides: Optional[list[str]],
-                force: bool = False, force_from: Optional[str] = None) -> None:
+def _run_stages(run_dir: Path, stages: list[str], config_file: Path | None, overrides: list[str] | None,
+                force: bool = False, force_from: str | None = None) -> None:
     from omnimanip_cli import runner
     from omnimanip_cli.artifacts.io import write_text_atomic
     from omnimanip_cli.config import dump_config
@@ -83,12 +82,12 @@ def _run_stages(run_dir: Path, stages: list[str], config_file: Optional[Path], o
 
 @app.command()
 def run(
-    run_dir: Path = typer.Argument(..., help="run directory (holding observation/), or an observation folder with --out"),
-    out: Optional[Path] = typer.Option(None, "--out", help="copy the observation folder RUN_DIR into a new run here"),
-    config: Optional[Path] = ConfigOpt,
-    set_: Optional[list[str]] = SetOpt,
-    from_stage: Optional[str] = typer.Option(None, "--from", help="force stages from this one on"),
-    to_stage: Optional[str] = typer.Option(None, "--to", help="stop after this stage"),
+    run_dir: Path = typer.Argument(..., help="run directory holding observation/ (with --out: an observation folder)"),
+    out: Path | None = typer.Option(None, "--out", help="copy the observation folder RUN_DIR into a new run here"),
+    config: Path | None = ConfigOpt,
+    set_: list[str] | None = SetOpt,
+    from_stage: str | None = typer.Option(None, "--from", help="force stages from this one on"),
+    to_stage: str | None = typer.Option(None, "--to", help="stop after this stage"),
     force: bool = typer.Option(False, "--force", help="rerun every selected stage"),
 ) -> None:
     """Run the stages in order, skipping those that are up to date."""
@@ -112,8 +111,8 @@ def run(
 def _stage_command(name: str) -> None:
     def command(
         run_dir: Path = typer.Argument(..., help="run directory"),
-        config: Optional[Path] = ConfigOpt,
-        set_: Optional[list[str]] = SetOpt,
+        config: Path | None = ConfigOpt,
+        set_: list[str] | None = SetOpt,
         force: bool = typer.Option(False, "--force", help="rerun even when up to date"),
     ) -> None:
         _run_stages(run_dir, [name], config, set_, force=force)
@@ -129,8 +128,8 @@ for _name in STAGE_ORDER:
 @app.command()
 def status(
     run_dir: Path = typer.Argument(..., help="run directory"),
-    config: Optional[Path] = ConfigOpt,
-    set_: Optional[list[str]] = SetOpt,
+    config: Path | None = ConfigOpt,
+    set_: list[str] | None = SetOpt,
     stamps: bool = typer.Option(False, "--stamps", help="refresh RUN/.stamps for make, print nothing"),
 ) -> None:
     """A table of the stages: status, up to date or stale and why, duration."""
@@ -223,8 +222,10 @@ def init(
     depth: list[Path] = typer.Option(..., "--depth", help="depth: 16-bit PNG in mm, or NPY/NPZ in metres"),
     camera: list[Path] = typer.Option(..., "--camera", help="camera JSON: K, T_world_cam (OpenCV axes), width, height"),
     instruction: str = typer.Option(..., "--instruction", help="the task, e.g. 'pour tea into the cup'"),
-    camera_name: Optional[list[str]] = typer.Option(None, "--camera-name", help="names of the cameras (default cam0, cam1, ...)"),
-    depth_scale: Optional[float] = typer.Option(None, "--depth-scale", help="metres per depth unit (default 0.001 for PNG, 1 for NPY/NPZ)"),
+    camera_name: list[str] | None = typer.Option(None, "--camera-name",
+                                                 help="names of the cameras (default cam0, cam1, ...)"),
+    depth_scale: float | None = typer.Option(None, "--depth-scale",
+                                             help="metres per depth unit (default 0.001 for PNG, 1 for NPY/NPZ)"),
 ) -> None:
     """Bring your own capture: write RUN/observation/ from RGB-D files and camera models."""
     from omnimanip_cli.artifacts.capture_import import import_capture
@@ -248,7 +249,8 @@ def _mount(module: str, attr: str, name: str, help_text: str) -> None:
     app.add_typer(sub, name=name, help=help_text)
 
 
-_mount("omnimanip_cli.sim.commands", "sim_app", "sim", "The simulated task suite: list, capture, render, oracle, bench.")
+_mount("omnimanip_cli.sim.commands", "sim_app", "sim",
+       "The simulated task suite: list, capture, render, oracle, bench.")
 _mount("omnimanip_cli.evaluation.commands", "eval_app", "eval", "Measure the stages against simulator ground truth.")
 _mount("omnimanip_cli.reasoning.commands", "reasoner_app", "reasoner", "Check the configured reasoner.")
 

@@ -12,9 +12,10 @@ import os
 import shutil
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Literal
+from typing import Literal
 
 from omnimanip_cli.artifacts.errors import ArtifactError, BadInputError
 from omnimanip_cli.artifacts.io import sha256_json, write_text_atomic

@@ -32,7 +32,7 @@ def test_make_rebuilds_only_what_is_stale(tmp_path: Path, run_dir: Path) -> None
     assert calls.read_text().split() == ["segment", "mesh", "canonicalize"]
     out = make(tmp_path, run_dir, "canonicalize")
     assert "toy_cli segment" not in out and "toy_cli mesh" not in out and "is up to date" in out
-    out = make(tmp_path, run_dir, "canonicalize", args="--set mesh.completion.symmetry_tolerance=0.5")
+    out = make(tmp_path, run_dir, "canonicalize", args="--set mesh.completion.symmetry_tolerance=0.53")
     assert "toy_cli segment" not in out
     assert calls.read_text().split() == ["segment", "mesh", "canonicalize", "mesh", "canonicalize"]
     status = subprocess.run([sys.executable, "-m", "tests.toy_cli", "status", str(run_dir)], cwd=REPO,

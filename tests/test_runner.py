@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from omnimanip_cli.cli import app
@@ -51,13 +52,13 @@ def test_run_caches_and_status(run_dir: Path) -> None:
 
 def test_changing_one_section_reruns_that_stage_and_later_only(run_dir: Path) -> None:
     assert invoke("run", str(run_dir), "--to", "canonicalize").exit_code == 0
-    status = invoke("status", str(run_dir), "--set", "mesh.completion.symmetry_tolerance=0.3").output
+    status = invoke("status", str(run_dir), "--set", "mesh.completion.symmetry_tolerance=0.37").output
     assert "config changed" in status
-    res = invoke("run", str(run_dir), "--to", "canonicalize", "--set", "mesh.completion.symmetry_tolerance=0.3")
+    res = invoke("run", str(run_dir), "--to", "canonicalize", "--set", "mesh.completion.symmetry_tolerance=0.37")
     assert res.exit_code == 0, res.output
     assert calls(run_dir) == ["segment", "mesh", "canonicalize", "mesh", "canonicalize"]
     # the override is now part of the run's config.yaml: a plain rerun keeps it
-    assert "symmetry_tolerance: 0.3" in (run_dir / "config.yaml").read_text()
+    assert "symmetry_tolerance: 0.37" in (run_dir / "config.yaml").read_text()
     assert invoke("run", str(run_dir), "--to", "canonicalize").output.count("up to date") == 3
 
 
@@ -135,7 +136,9 @@ def test_kill_9_mid_write_then_rerun_recovers(run_dir: Path) -> None:
     good = (run_dir / "mesh" / "result.json").read_text()
     # change mesh's config so it reruns, and kill it in the middle of writing its output
     cfg = run_dir / "config.yaml"
-    cfg.write_text(cfg.read_text().replace("symmetry_tolerance: 0.25", "symmetry_tolerance: 0.4"))
+    data = yaml.safe_load(cfg.read_text())
+    data["mesh"]["completion"]["symmetry_tolerance"] += 0.05
+    cfg.write_text(yaml.safe_dump(data))
     proc = _start(run_dir, slow="mesh")
     _wait_for(run_dir / "toy_started")
     # a second process on the same run directory is refused with the holder's pid

@@ -8,7 +8,12 @@ import numpy as np
 
 from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import read_image, read_json
-from omnimanip_cli.artifacts.observation import load_depth_file, validate_camera_model, validate_depth, write_observation
+from omnimanip_cli.artifacts.observation import (
+    load_depth_file,
+    validate_camera_model,
+    validate_depth,
+    write_observation,
+)
 from omnimanip_cli.environment.protocol import CameraFrame, Observation
 
 
@@ -44,7 +49,7 @@ def import_capture(run_dir: Path, rgb: list[Path], depth: list[Path], camera: li
     if (Path(run_dir) / "observation" / "task.json").exists():
         raise BadInputError(Path(run_dir) / "observation", "already holds an observation; use a new run directory")
     frames: dict[str, CameraFrame] = {}
-    for name, rgb_path, depth_path, cam_path in zip(names, rgb, depth, camera):
+    for name, rgb_path, depth_path, cam_path in zip(names, rgb, depth, camera, strict=True):
         image = read_image(rgb_path)
         d = validate_depth(load_depth_file(depth_path, depth_scale), path=depth_path)
         K, T, w, h = read_camera_file(cam_path)

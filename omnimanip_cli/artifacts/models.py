@@ -152,6 +152,8 @@ class PlanStage(BaseModel):
     action: str = Field(min_length=1)
     active: str | None = Field(description="label of the active object; null = the gripper itself")
     passive: str | None = Field(description="label of the passive object; null when there is none")
+    part: str | None = Field(None, description="named part the stage acts on (handle, lid, knob...); "
+                             "null = the object as a whole")
 
 
 class TaskPlanArtifact(Artifact):

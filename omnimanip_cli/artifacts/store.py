@@ -9,7 +9,7 @@ from pydantic import ValidationError
 
 from omnimanip_cli.artifacts.errors import BadInputError, UnknownVersionError
 from omnimanip_cli.artifacts.io import read_json, write_json_atomic
-from omnimanip_cli.artifacts.models import CONTRACT_VERSION, ARTIFACT_MODELS, Artifact
+from omnimanip_cli.artifacts.models import ARTIFACT_MODELS, CONTRACT_VERSION, Artifact
 
 A = TypeVar("A", bound=Artifact)
 

@@ -24,8 +24,8 @@ def validate_run(run: RunDir) -> list[str]:
             if model is None:
                 if rel.parts[0] in ("reasoner", "sim"):
                     continue  # cache records and simulator files have no artifact schema
-                raise BadInputError(path, f"unknown artifact schema {data.get('schema') if isinstance(data, dict) else None!r}",
-                                    field="schema")
+                found = data.get("schema") if isinstance(data, dict) else None
+                raise BadInputError(path, f"unknown artifact schema {found!r}", field="schema")
             parse_artifact(data, model, path)
         elif path.suffix == ".ply":
             read_ply(path)

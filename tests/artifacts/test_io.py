@@ -4,8 +4,17 @@ import numpy as np
 import pytest
 
 from omnimanip_cli.artifacts.errors import BadInputError
-from omnimanip_cli.artifacts.io import (read_image, read_json, read_npz, read_ply, sha256_file, write_json_atomic,
-                                        write_npz_atomic, write_ply_atomic, write_png_atomic)
+from omnimanip_cli.artifacts.io import (
+    read_image,
+    read_json,
+    read_npz,
+    read_ply,
+    sha256_file,
+    write_json_atomic,
+    write_npz_atomic,
+    write_ply_atomic,
+    write_png_atomic,
+)
 
 
 def test_json_roundtrip_and_no_temp_left(tmp_path: Path) -> None:
