@@ -35,12 +35,16 @@ JOINT_LIMITS: tuple[tuple[float, float], ...] = (
     (-0.0175, 3.7525),
     (-2.8973, 2.8973),
 )
-# A comfortable start: TCP about 0.45 m in front of the base, pointing straight down.
-HOME_Q = np.array([0.0, -0.35, 0.0, -2.35, 0.0, 2.0, np.pi / 4])
+# Ready posture: TCP at (0.30, 0, 0.45) pointing straight down, clear of the cameras' view of the table.
+HOME_Q = np.array([0.0, -0.829, 0.0, -2.476, 0.0, 1.647, np.pi / 4])
 
 KP = (4500.0, 4500.0, 4500.0, 4500.0, 2000.0, 2000.0, 2000.0)
 KV = (100.0, 170.0, 140.0, 140.0, 32.0, 34.0, 29.0)
 TORQUE_LIMIT = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
+# Reflected rotor inertia. 0.1 on joints 1-4 let the velocity actuators (explicit under Euler) ring at
+# the step rate whenever joints 1 and 3 line up (q2 = 0): the mode between them moves only link 2.
+# 0.3 keeps kv * dt / inertia well under 2 there.
+ARMATURE = (0.3, 0.3, 0.3, 0.3, 0.1, 0.1, 0.1)
 LINK_MASS = (4.97, 0.65, 3.23, 3.59, 1.23, 1.67, 0.74)
 LINK_RADIUS = (0.06, 0.06, 0.055, 0.055, 0.05, 0.045, 0.04)
 
@@ -157,7 +161,7 @@ def robot_body_xml(base_pos: tuple[float, float, float] = (0.0, 0.0, 0.0), with_
         lines.append(f'{ind}<body name="{PREFIX}/link{i}" pos="{fmt(pos)}" quat="{fmt(quat)}" gravcomp="1">')
         lines.append(
             f'{ind}  <joint name="{PREFIX}/joint{i}" type="hinge" axis="0 0 1" limited="true" range="{lo} {hi}" '
-            f'armature="0.1" damping="1" actuatorfrclimited="true" '
+            f'armature="{ARMATURE[i - 1]}" damping="1" actuatorfrclimited="true" '
             f'actuatorfrcrange="{-TORQUE_LIMIT[i - 1]} {TORQUE_LIMIT[i - 1]}"/>'
         )
         lines += [f"{ind}  " + g for g in _link_geoms(i, offsets[i][0])]

@@ -1,0 +1,69 @@
+"""``sim capture``: observation + privileged ground truth of one seeded scene into a run directory.
+
+Writes RUN/observation/ (via ``artifacts.observation.write_observation``, the same files as
+``omnimanip init``) and RUN/sim/: ground_truth.json, scene.json, masks_<cam>.npz (key ``labels``,
+int32, 0 = background, ids in ground_truth.json ``mask_labels``) and <object>.ply (world frame).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from omnimanip_cli.artifacts.io import write_json_atomic, write_npz_atomic, write_ply_atomic
+from omnimanip_cli.artifacts.observation import write_observation
+from omnimanip_cli.environment.protocol import Observation
+from omnimanip_cli.sim.environment import SimEnvironment
+from omnimanip_cli.sim.scene_file import scene_record
+
+
+@dataclass(frozen=True)
+class CaptureResult:
+    run_dir: Path
+    observation: Observation
+    files: list[Path]
+
+
+def write_capture(env: SimEnvironment, run_dir: Path, obs: Observation) -> list[Path]:
+    """Write the files of a capture of ``env``'s current state (``obs`` rendered from it)."""
+    run_dir = Path(run_dir)
+    sim_dir = run_dir / "sim"
+    write_observation(run_dir, obs, source="sim")
+    files = [run_dir / "observation" / "task.json"]
+    gt = env.ground_truth()
+    mesh_files: dict[str, str] = {}
+    for obj in env.scene.objects:
+        mesh = gt.mesh(obj.name)
+        path = sim_dir / f"{obj.name}.ply"
+        write_ply_atomic(path, mesh.vertices, mesh.faces)
+        mesh_files[obj.name] = path.name
+        files.append(path)
+    for cam in obs.cameras:
+        path = sim_dir / f"masks_{cam}.npz"
+        write_npz_atomic(path, labels=env.masks(cam))
+        files.append(path)
+    ground_truth = gt.to_json(mesh_files)
+    ground_truth["seed"] = env.seed
+    write_json_atomic(sim_dir / "ground_truth.json", ground_truth)
+    write_json_atomic(sim_dir / "scene.json", scene_record(env))
+    files += [sim_dir / "ground_truth.json", sim_dir / "scene.json"]
+    return files
+
+
+def capture(
+    task_id: str,
+    seed: int,
+    run_dir: Path,
+    *,
+    elevation: float = 45.0,
+    azimuth: float = 0.0,
+    image_size: tuple[int, int] = (640, 480),
+) -> CaptureResult:
+    """Build the seeded scene, render both cameras, write observation and ground truth."""
+    env = SimEnvironment(task_id, elevation=elevation, azimuth=azimuth, image_size=image_size)
+    try:
+        obs = env.reset(seed)
+        files = write_capture(env, Path(run_dir), obs)
+    finally:
+        env.close()
+    return CaptureResult(Path(run_dir), obs, files)
