@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel, ConfigDict, Field
 
 
@@ -16,3 +18,9 @@ class ReasonerConfig(BaseModel):
     timeout_s: float = Field(60.0, gt=0)
     max_retries: int = Field(3, ge=0)
     replay_dir: str | None = Field(None, description="folder of recorded request/answer files (replay)")
+    replay_of: str = Field("openai", description="backend whose recordings replay answers (its cache keys)")
+    structured_output: Literal["auto", "json_schema", "text"] = Field(
+        "auto", description="auto: ask for a json_schema response_format, fall back to text if refused")
+    max_tokens: int = Field(1024, gt=0, description="completion token limit per call")
+    backoff_s: float = Field(1.0, ge=0, description="first wait after a 429/5xx/timeout; doubles per retry")
+    backoff_max_s: float = Field(30.0, ge=0, description="longest single wait between retries")

@@ -1,0 +1,1 @@
+"""Reasoner backends; importing a module registers it under ``register("reasoner", name)``."""

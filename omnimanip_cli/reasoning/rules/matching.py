@@ -1,0 +1,118 @@
+"""Match the instruction's nouns to segment's instances: a descriptor cost, then Hungarian assignment.
+
+Cost of a noun for an instance (0 = fits everything the vocabulary expects):
+- per extent (long, short, height) and for the aspect ratio: log-ratio outside the expected range,
+  in units of a factor 1.5 (a cup 1.5x taller than the tallest cup expected costs 1), plus up to
+  TYPICAL_COST inside it, growing from the range's (geometric) centre: breaks ties between nouns
+  whose ranges overlap (a can also fits the jar's range, but at its edge);
+- open top differing from the expectation: OPEN_TOP_COST; a named colour not matching: COLOUR_COST;
+- a label segment already knows (oracle, grounded_sam): 0 if it names the noun, LABEL_COST if not;
+- a relation (``on``): RELATION_COST when the instance does not stand on its anchor.
+Nouns without relations are assigned first (scipy's linear_sum_assignment), then the related ones.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from omnimanip_cli.reasoning.errors import ObjectNotFound
+from omnimanip_cli.reasoning.rules.knowledge import Knowledge, NounSpec
+from omnimanip_cli.reasoning.rules.parse import NounPhrase
+from omnimanip_cli.reasoning.types import ObjectCandidate
+
+RANGE_UNIT = math.log(1.5)
+TYPICAL_COST = 0.25
+OPEN_TOP_COST = 1.5  # an open top is the strongest shape cue for containers
+COLOUR_COST = 4.0
+LABEL_COST = 2.0
+FLAGGED_COST = 0.5
+RELATION_COST = 3.0
+
+
+@dataclass(frozen=True)
+class Match:
+    slot: str
+    noun: str
+    mark: int
+    cost: float
+
+
+def _outside(value: float, lo: float, hi: float) -> float:
+    value = max(value, 1e-4)
+    outside = max(0.0, math.log(lo / value), math.log(value / hi)) / RANGE_UNIT
+    half_width = max(0.5 * math.log(hi / lo), 1e-6)
+    off_centre = min(1.0, abs(math.log(value / math.sqrt(lo * hi))) / half_width)
+    return outside + TYPICAL_COST * off_centre
+
+
+def descriptor_cost(spec: NounSpec, colour: str | None, c: ObjectCandidate, kb: Knowledge) -> float:
+    if c.label:
+        known = c.label.lower().strip()
+        return 0.0 if known == spec.name or known in spec.synonyms else LABEL_COST
+    e = spec.extents
+    cost = (_outside(c.extents[0], *e.long) + _outside(c.extents[1], *e.short)
+            + _outside(c.extents[2], *e.height) + _outside(c.aspect, *spec.aspect))
+    if spec.open_top is not None and spec.open_top != c.open_top:
+        cost += OPEN_TOP_COST
+    if colour is not None and kb.colour_of(c.color_name.lower()) != colour:
+        cost += COLOUR_COST
+    if c.flagged:
+        cost += FLAGGED_COST
+    return cost
+
+
+def stands_on(c: ObjectCandidate, support: ObjectCandidate) -> bool:
+    """Centre above the support's footprint and bottom near or above the support's top."""
+    horizontal = float(np.hypot(c.center[0] - support.center[0], c.center[1] - support.center[1]))
+    footprint = 0.6 * max(support.bbox_max[0] - support.bbox_min[0], support.bbox_max[1] - support.bbox_min[1])
+    return horizontal <= footprint and c.bbox_min[2] >= support.bbox_max[2] - 0.02 and c.center[2] > support.center[2]
+
+
+def _phrase_cost(phrase: NounPhrase, c: ObjectCandidate, kb: Knowledge) -> tuple[float, str]:
+    """Lowest cost over the phrase's candidate nouns (a substance names several) and the noun chosen."""
+    return min((descriptor_cost(kb.noun(n), phrase.colour, c, kb), n) for n in phrase.nouns)
+
+
+def _describe(c: ObjectCandidate) -> str:
+    ext = "x".join(f"{v * 100:.0f}" for v in c.extents)
+    return f"#{c.mark} ({c.color_name}, {ext} cm{', open top' if c.open_top else ''})"
+
+
+def assign_slots(slots: dict[str, NounPhrase], candidates: list[ObjectCandidate], kb: Knowledge,
+                 relations: dict[str, tuple[str, str]], max_cost: float) -> dict[str, Match]:
+    """One instance per slot, minimising the summed cost; ObjectNotFound names the noun without a match."""
+    related = [s for s in slots if s in relations and relations[s][1] in slots]
+    order = [[s for s in slots if s not in related], related]
+    matches: dict[str, Match] = {}
+    for group in order:
+        free = [c for c in candidates if c.mark not in {m.mark for m in matches.values()}]
+        if not group:
+            continue
+        cost = np.full((len(group), max(len(free), 1)), np.inf)
+        nouns: dict[tuple[int, int], str] = {}
+        for i, slot in enumerate(group):
+            for j, c in enumerate(free):
+                value, noun = _phrase_cost(slots[slot], c, kb)
+                if slot in related:
+                    anchor = matches[relations[slot][1]]
+                    support = next(x for x in candidates if x.mark == anchor.mark)
+                    value += 0.0 if stands_on(c, support) else RELATION_COST
+                cost[i, j], nouns[(i, j)] = value, noun
+        finite = np.where(np.isfinite(cost), cost, 1e9)
+        rows, cols = linear_sum_assignment(finite) if free else (np.array([], int), np.array([], int))
+        assigned = dict(zip(rows.tolist(), cols.tolist()))
+        for i, slot in enumerate(group):
+            phrase = slots[slot]
+            j = assigned.get(i)
+            if j is None or cost[i, j] > max_cost:
+                best = int(np.argmin(finite[i])) if free else None
+                hint = (f"; closest instance {_describe(free[best])} costs {cost[i, best]:.2f} "
+                        f"(limit {max_cost:g})" if best is not None else "; no instance is left for it")
+                raise ObjectNotFound(phrase.text, f"no object in the scene matches {phrase.text!r} "
+                                     f"(instances: {', '.join(_describe(c) for c in candidates) or 'none'}){hint}")
+            matches[slot] = Match(slot, nouns[(i, j)], free[j].mark, float(cost[i, j]))
+    return matches

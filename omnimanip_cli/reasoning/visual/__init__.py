@@ -1,0 +1,1 @@
+"""Visual prompting: Set-of-Mark overlays, labelled Cartesian grids, principal-axis arrows (RGB uint8)."""
