@@ -106,3 +106,19 @@ def test_bad_camera_parameters_are_refused() -> None:
     with pytest.raises(SimConfigError, match="size"):
         parse_size("640by480")
     assert parse_size("96x72") == (96, 72)
+
+
+def test_wrist_camera_back_projection() -> None:
+    env = SimEnvironment(_Blocks(), image_size=(160, 120), azimuth_jitter_deg=0.0, cameras=("wrist",))
+    env.build(0)
+    frame = env.observe().cameras["wrist"]
+    gt = env.ground_truth()
+    visible = []
+    for i in range(len(CORNERS)):
+        site = gt.part_position(f"block_{i}", "top")
+        p = frame.T_world_cam[:3, :3].T @ (site - frame.T_world_cam[:3, 3])
+        u, v = (frame.K @ (p / p[2]))[:2]
+        if p[2] > 0 and 2 <= u < 157 and 2 <= v < 117:
+            visible.append(site)
+    assert visible, "the wrist camera should see at least one block from the ready posture"
+    assert _max_site_distance(frame, visible, frame.K) < 0.005
