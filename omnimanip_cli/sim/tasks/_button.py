@@ -8,7 +8,7 @@ Layout (canonical frame: origin at the bottom centre of the base, +z up, round s
   value is the depression in metres, 0 = up, ``travel`` = bottomed out), a spring with a preload
   holds it up; site ``<name>/cap/top`` = the centre of the cap top, the point to press;
 - child ``<name>/latch``: a hidden disc below the cap stem on the slide joint ``<name>/latch``
-  (axis -z, no spring, high friction loss, almost massless). The stem reaches it only past
+  (axis -z, no spring, friction loss, gravity-compensated so it never creeps). The stem reaches it only past
   ``LATCH_GAP_FRACTION`` of the travel and pushes it down; it stays there when the cap springs back.
   That records in the simulator state how deep the button was ever pressed, so a predicate judged at
   the episode end can still tell whether a button was pressed during the episode.
@@ -27,9 +27,9 @@ if TYPE_CHECKING:
     from omnimanip_cli.sim.state import SimState
 
 PRESS_THRESHOLD = 0.60  # fraction of the cap travel that counts as "pressed"
-LATCH_DETECT = 0.0005  # m of latch travel that counts as recorded (above contact noise)
-# the stem touches the latch a little before the threshold so that latch > LATCH_DETECT <=> cap > 60 %
-LATCH_GAP_FRACTION = PRESS_THRESHOLD - 0.05
+# The stem touches the latch at 55 % of the travel; a latch pushed by more than the remaining 5 %
+# (0.5 mm, well above contact penetration) means the cap went past 60 %.
+LATCH_GAP_FRACTION = 0.55
 
 # A stiff contact between stem and latch: little penetration, so the latch reads the cap's depth.
 _STIFF_CONTACT = {"solref": "0.004 1", "solimp": "0.95 0.99 0.001"}
@@ -44,7 +44,9 @@ def add_object_joint(body: Body, object_name: str, part: str, *args: Any, **kwar
     return name
 
 
-def build_button(name: str, scale: float, cap_rgba: Vec, base_rgba: Vec = COLORS["grey"]) -> tuple[Body, dict[str, Any]]:
+def build_button(
+    name: str, scale: float, cap_rgba: Vec, base_rgba: Vec = COLORS["grey"]
+) -> tuple[Body, dict[str, Any]]:
     """A button object; returns (root body, dimensions dict for scene params and predicates)."""
     base_r, base_h = 0.040 * scale, 0.030 * scale
     cap_r, cap_h = 0.022 * scale, 0.014 * scale
@@ -61,7 +63,8 @@ def build_button(name: str, scale: float, cap_rgba: Vec, base_rgba: Vec = COLORS
     # the cap rest position: its bottom face ``travel`` above the collar, so bottoming out is flush
     cap_bottom = base_h + 0.004 + travel
     cap = body.child("cap", pos=(0, 0, cap_bottom))
-    add_object_joint(cap, name, "press", "slide", (0, 0, -1), (0.0, travel), damping=0.5, stiffness=stiffness, springref=-preload)
+    add_object_joint(cap, name, "press", "slide", (0, 0, -1), (0.0, travel),
+                     damping=0.5, stiffness=stiffness, springref=-preload)
     cap.cylinder("disc", cap_r, cap_h / 2.0, (0, 0, cap_h / 2.0), rgba=cap_rgba, density=600.0)
     stem_len = 0.012 * scale
     cap.cylinder("stem", stem_r, stem_len / 2.0, (0, 0, -stem_len / 2.0), rgba=cap_rgba, density=600.0,
@@ -106,4 +109,5 @@ def latched_depth(state: SimState, name: str) -> float:
 
 def pressed_during_episode(state: SimState, name: str, travel: float) -> bool:
     """The cap went past ``PRESS_THRESHOLD`` of ``travel`` at some time (latch) or is there now."""
-    return latched_depth(state, name) > LATCH_DETECT or press_depth(state, name) > PRESS_THRESHOLD * travel
+    latch_detect = (PRESS_THRESHOLD - LATCH_GAP_FRACTION) * travel
+    return latched_depth(state, name) > latch_detect or press_depth(state, name) > PRESS_THRESHOLD * travel

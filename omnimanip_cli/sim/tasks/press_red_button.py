@@ -20,7 +20,11 @@ from omnimanip_cli.sim import scripted
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, SceneObject, quat_z
 from omnimanip_cli.sim.tasks._button import (
-    build_button, contact_excludes, latched_depth, press_depth, pressed_during_episode,
+    build_button,
+    contact_excludes,
+    latched_depth,
+    press_depth,
+    pressed_during_episode,
 )
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
 
