@@ -45,7 +45,7 @@ class FakeChatServer:
             def do_POST(self) -> None:  # noqa: N802
                 body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
                 server.received.append(body)
-                server.headers.append(dict(self.headers))
+                server.headers.append({k.lower(): v for k, v in self.headers.items()})
                 step = server.script.pop(0) if server.script else Step(status=500, error="script exhausted")
                 if step.hang_s:
                     server._release.wait(step.hang_s)

@@ -62,6 +62,18 @@ def _refuses_response_format(err: openai.BadRequestError) -> bool:
     return "response_format" in text or "json_schema" in text or "structured" in text
 
 
+def _error_text(err: openai.APIStatusError) -> str:
+    """The server's own error message when it sent one, else the client's summary."""
+    body = err.body
+    if isinstance(body, dict):
+        inner = body.get("error", body)
+        if isinstance(inner, dict) and isinstance(inner.get("message"), str):
+            return inner["message"]
+        if isinstance(body.get("message"), str):
+            return body["message"]
+    return err.message
+
+
 def _retry_after_s(err: openai.APIStatusError) -> float | None:
     try:
         value = err.response.headers.get("retry-after")
@@ -130,7 +142,7 @@ class OpenAIReasoner(CachedReasoner):
                 if "response_format" in kwargs and cfg.structured_output == "auto" and _refuses_response_format(e):
                     self._structured = False  # text mode from now on; the prompt carries the schema
                     continue
-                raise ReasonerError(f"{self.endpoint} refused the request (400): {e.message}") from e
+                raise ReasonerError(f"{self.endpoint} refused the request (400): {_error_text(e)}") from e
             except openai.APITimeoutError as e:
                 last_problem = f"no answer within {cfg.timeout_s:g} s"
                 hint = None
@@ -139,10 +151,10 @@ class OpenAIReasoner(CachedReasoner):
                 last_problem = f"cannot connect ({e.__cause__ or e})"
                 hint, cause = None, e
             except (openai.RateLimitError, openai.InternalServerError) as e:
-                last_problem = f"HTTP {e.status_code}: {e.message}"
+                last_problem = f"HTTP {e.status_code}: {_error_text(e)}"
                 hint, cause = _retry_after_s(e), e
             except openai.APIStatusError as e:
-                raise ReasonerError(f"{self.endpoint} answered HTTP {e.status_code}: {e.message}") from e
+                raise ReasonerError(f"{self.endpoint} answered HTTP {e.status_code}: {_error_text(e)}") from e
             if attempt >= cfg.max_retries:
                 err_type = ReasonerTimeout if isinstance(cause, openai.APITimeoutError) else ReasonerError
                 raise err_type(f"reasoner endpoint {self.endpoint} (model {cfg.model}): {last_problem}; "

@@ -43,7 +43,7 @@ def draw_set_of_marks(image: np.ndarray, labels: np.ndarray, ids: list[int] | No
         contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
         cv2.drawContours(out, contours, -1, PALETTE[i % len(PALETTE)], outline_px)
         positions[i] = mark_position(mask.astype(bool))
-    scale = text_scale_for(max(10.0, image.shape[0] / 30.0))
+    scale = text_scale_for(max(12.0, image.shape[0] / 20.0))
     for i, (u, v) in positions.items():
         (w, h), _ = cv2.getTextSize(str(i), cv2.FONT_HERSHEY_SIMPLEX, scale, 1)
         pad = 3
