@@ -4,10 +4,10 @@ Layout (canonical frame: origin at the bottom centre of the base, +z up, round s
 
 - root body ``<name>``: the housing, a fixed cylinder standing on the table (no free joint: a console
   does not slide when pressed);
-- child ``<name>/cap``: the button cap on the slide joint ``<name>/press`` (axis -z, so the joint
+- child ``<name>/cap``: the button cap on the slide joint ``<name>/cap/press`` (axis -z, so the joint
   value is the depression in metres, 0 = up, ``travel`` = bottomed out), a spring with a preload
   holds it up; site ``<name>/cap/top`` = the centre of the cap top, the point to press;
-- child ``<name>/latch``: a hidden disc below the cap stem on the slide joint ``<name>/latch``
+- child ``<name>/latch``: a hidden disc below the cap stem on the slide joint ``<name>/latch/slide``
   (axis -z, no spring, friction loss, gravity-compensated so it never creeps). The stem reaches it only past
   ``LATCH_GAP_FRACTION`` of the travel and pushes it down; it stays there when the cap springs back.
   That records in the simulator state how deep the button was ever pressed, so a predicate judged at
@@ -35,15 +35,6 @@ LATCH_GAP_FRACTION = 0.55
 _STIFF_CONTACT = {"solref": "0.004 1", "solimp": "0.95 0.99 0.001"}
 
 
-def add_object_joint(body: Body, object_name: str, part: str, *args: Any, **kwargs: Any) -> str:
-    """``body.joint(...)`` but named ``<object>/<part>`` even on a child body (``jar/lid_twist``, not
-    ``jar/lid/lid_twist``), the joint naming of TASK_AUTHORING.md. Same arguments as ``Body.joint``."""
-    namer = Body(object_name)
-    name = namer.joint(part, *args, **kwargs)
-    body.raw(namer._elements[-1])
-    return name
-
-
 def build_button(
     name: str, scale: float, cap_rgba: Vec, base_rgba: Vec = COLORS["grey"]
 ) -> tuple[Body, dict[str, Any]]:
@@ -63,8 +54,8 @@ def build_button(
     # the cap rest position: its bottom face ``travel`` above the collar, so bottoming out is flush
     cap_bottom = base_h + 0.004 + travel
     cap = body.child("cap", pos=(0, 0, cap_bottom))
-    add_object_joint(cap, name, "press", "slide", (0, 0, -1), (0.0, travel),
-                     damping=0.5, stiffness=stiffness, springref=-preload)
+    cap.joint("press", "slide", (0, 0, -1), (0.0, travel),
+              damping=0.5, stiffness=stiffness, springref=-preload)
     cap.cylinder("disc", cap_r, cap_h / 2.0, (0, 0, cap_h / 2.0), rgba=cap_rgba, density=600.0)
     stem_len = 0.012 * scale
     cap.cylinder("stem", stem_r, stem_len / 2.0, (0, 0, -stem_len / 2.0), rgba=cap_rgba, density=600.0,
@@ -75,7 +66,7 @@ def build_button(
     latch_t = 0.002
     latch_top = cap_bottom - stem_len - gap
     latch = Body(f"{name}/latch", pos=(0, 0, latch_top))
-    add_object_joint(latch, name, "latch", "slide", (0, 0, -1), (0.0, travel), damping=2.0, frictionloss=1.0)
+    latch.joint("slide", "slide", (0, 0, -1), (0.0, travel), damping=2.0, frictionloss=1.0)
     latch.cylinder("disc", stem_r, latch_t / 2.0, (0, 0, -latch_t / 2.0), rgba=COLORS["dark"], mass=0.002,
                    **_STIFF_CONTACT)
     # gravity-compensated: its weight would otherwise make it creep down through the joint damping
@@ -99,12 +90,12 @@ def contact_excludes(name: str) -> str:
 
 def press_depth(state: SimState, name: str) -> float:
     """How far the cap is down now (m)."""
-    return state.joint_value(f"{name}/press")
+    return state.joint_value(f"{name}/cap/press")
 
 
 def latched_depth(state: SimState, name: str) -> float:
     """How far the latch was pushed (m): > 0 once the cap went past ``LATCH_GAP_FRACTION``."""
-    return state.joint_value(f"{name}/latch")
+    return state.joint_value(f"{name}/latch/slide")
 
 
 def pressed_during_episode(state: SimState, name: str, travel: float) -> bool:

@@ -1,7 +1,7 @@
 """open_jar: "open the jar".
 
 Scene: a jar (``jar``) fixed to the table (a welded base: a jar that spins with its lid would make the
-task meaningless), its lid the child body ``jar/lid`` on the hinge ``jar/lid_twist`` about the jar
+task meaningless), its lid the child body ``jar/lid`` on the hinge ``jar/lid/twist`` about the jar
 axis (+z of the canonical frame; opening = positive = counter-clockwise seen from above; range 0 (screwed
 shut) .. one full turn), with friction loss and damping so it stays where it is turned. A bar knob on
 the lid along the jar's +x (the canonical feature) is what the fingers grip top-down. Parts:
@@ -24,7 +24,6 @@ from omnimanip_cli.sim.errors import IKError
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, quat_z
 from omnimanip_cli.sim.robot import JOINT_LIMITS
-from omnimanip_cli.sim.tasks._button import add_object_joint
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
 
 if TYPE_CHECKING:
@@ -32,7 +31,7 @@ if TYPE_CHECKING:
     from omnimanip_cli.sim.ground_truth import GroundTruth
     from omnimanip_cli.sim.state import SimState
 
-LID_JOINT = "jar/lid_twist"
+LID_JOINT = "jar/lid/twist"
 OPEN_ANGLE = np.radians(120.0)
 TURN_ANGLE = np.radians(150.0)  # what the oracle turns: margin over 120 for slip
 JOINT7_RANGE = JOINT_LIMITS[6]  # +-2.8973 rad
@@ -52,8 +51,8 @@ def build_jar(scale: float, body_rgba: tuple, lid_rgba: tuple) -> tuple[Body, di
     jar.cylinder("neck", neck_r, neck_h / 2.0, (0, 0, h + neck_h / 2.0), rgba=body_rgba, density=800.0)
     jar.site("mouth", (0, 0, h + neck_h))
     lid = jar.child("lid", pos=(0, 0, lid_z))
-    add_object_joint(lid, "jar", "lid_twist", "hinge", (0, 0, 1), (0.0, 2.0 * np.pi),
-                     damping=0.05, frictionloss=LID_FRICTION)
+    lid.joint("twist", "hinge", (0, 0, 1), (0.0, 2.0 * np.pi),
+              damping=0.05, frictionloss=LID_FRICTION)
     lid.cylinder("cap", lid_r, lid_t / 2.0, (0, 0, lid_t / 2.0), rgba=lid_rgba, density=700.0)
     lid.box("knob", knob, (0, 0, lid_t + knob[2]), rgba=lid_rgba, density=700.0)
     lid.site("top", (0, 0, lid_t))

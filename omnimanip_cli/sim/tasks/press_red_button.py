@@ -3,7 +3,7 @@
 Scene: two buttons on their own fixed bases (``_button.build_button``): ``red_button`` and one of
 another colour named after it (``blue_button``, ``green_button``, ...), one to three distractors in
 colours far from red. Parts: ``<button>/cap/top`` (the point to press), ``<button>/base_top``;
-joints ``<button>/press`` (cap depression, m) and ``<button>/latch`` (press memory).
+joints ``<button>/cap/press`` (cap depression, m) and ``<button>/latch/slide`` (press memory).
 Success (judged at the episode end, over the whole episode through the latches): the red button was
 pressed past 60 % of its travel, and the other button never was (neither latched nor down now).
 Oracle: close the gripper, descend with the closed fingertips onto the red cap, press it to 90 % of

@@ -5,7 +5,7 @@ import pytest
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.tasks import get_task
 
-LID = "jar/lid_twist"
+LID = "jar/lid/twist"
 
 
 @pytest.fixture()

@@ -54,31 +54,31 @@ def test_nothing_pressed_fails(env: SimEnvironment) -> None:
 
 
 def test_red_latched_passes(env: SimEnvironment) -> None:
-    _set(env, "red_button/latch", 0.002)
+    _set(env, "red_button/latch/slide", 0.002)
     assert env.success(), env.diagnostics()
 
 
 def test_red_held_down_now_passes(env: SimEnvironment) -> None:
-    _set(env, "red_button/press", 0.008)
+    _set(env, "red_button/cap/press", 0.008)
     assert env.success(), env.diagnostics()
 
 
 def test_red_pressed_only_40_percent_fails(env: SimEnvironment) -> None:
-    _set(env, "red_button/press", 0.004)
+    _set(env, "red_button/cap/press", 0.004)
     assert not env.success(), env.diagnostics()
 
 
 def test_both_pressed_fails(env: SimEnvironment) -> None:
-    _set(env, "red_button/latch", 0.002)
-    _set(env, f"{_other(env)}/latch", 0.002)
+    _set(env, "red_button/latch/slide", 0.002)
+    _set(env, f"{_other(env)}/latch/slide", 0.002)
     assert not env.success()
-    _set(env, f"{_other(env)}/latch", 0.0)
-    _set(env, f"{_other(env)}/press", 0.007)  # the other one held down at the end
+    _set(env, f"{_other(env)}/latch/slide", 0.0)
+    _set(env, f"{_other(env)}/cap/press", 0.007)  # the other one held down at the end
     assert not env.success()
 
 
 def test_only_other_pressed_fails(env: SimEnvironment) -> None:
-    _set(env, f"{_other(env)}/latch", 0.002)
+    _set(env, f"{_other(env)}/latch/slide", 0.002)
     assert not env.success()
 
 
