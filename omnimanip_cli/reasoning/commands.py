@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -21,7 +20,7 @@ def _reasoner() -> None:
 
 @reasoner_app.command("check")
 def check(
-    config: Optional[Path] = typer.Option(None, "--config", "-c", help="run config YAML (its reasoner section)"),
+    config: Path | None = typer.Option(None, "--config", "-c", help="run config YAML (its reasoner section)"),
     set_: list[str] = typer.Option([], "--set", help="override, e.g. reasoner.model=gpt-4o-mini"),
 ) -> None:
     """Send one tiny request to the configured endpoint; report model, latency and tokens."""

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from omnimanip_cli.stages.base import StageFailed
+from omnimanip_cli.stages.base import NotBuiltError, StageFailed
 
 
 class ReasonerError(StageFailed):
@@ -20,7 +20,7 @@ class ReasonerTimeout(ReasonerError):
     """No answer within the configured timeout, after the bounded retries."""
 
 
-class NotBuiltReasonerError(ReasonerError):
+class NotBuiltReasonerError(ReasonerError, NotBuiltError):
     """A question this backend does not answer yet; the message names what is missing."""
 
 

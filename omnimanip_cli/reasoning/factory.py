@@ -5,12 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from omnimanip_cli.backends import get_backend
-from omnimanip_cli.reasoning.base import Reasoner
-from omnimanip_cli.reasoning.config import ReasonerConfig
 
 # Built-in backends register on import.
 from omnimanip_cli.reasoning.backends import openai_chat as _openai_chat  # noqa: F401
 from omnimanip_cli.reasoning.backends import replay as _replay  # noqa: F401
+from omnimanip_cli.reasoning.base import Reasoner
+from omnimanip_cli.reasoning.config import ReasonerConfig
 from omnimanip_cli.reasoning.rules import backend as _rules  # noqa: F401
 
 

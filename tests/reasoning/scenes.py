@@ -77,7 +77,8 @@ def task_scenes() -> dict[str, tuple[str, InstancesArtifact, list[tuple], dict[s
         {"cup": 3, "dish": 2})
     out["fit_lid"] = (
         "fit the lid onto the teapot",
-        scene(instance(1, (0.20, 0.12, 0.13), "white", True, p[0]), instance(2, (0.08, 0.08, 0.03), "white", False, p[1]),
+        scene(instance(1, (0.20, 0.12, 0.13), "white", True, p[0]),
+              instance(2, (0.08, 0.08, 0.03), "white", False, p[1]),
               distractor(3, "bowl", "teal", p[2])),
         [("grasp", None, "lid", "knob"), ("fit", "lid", "teapot", None)],
         {"lid": 2, "teapot": 1})
@@ -95,7 +96,8 @@ def task_scenes() -> dict[str, tuple[str, InstancesArtifact, list[tuple], dict[s
         {"drawer": 1})
     out["hammer_button"] = (
         "hammer the button",
-        scene(instance(1, (0.07, 0.07, 0.04), "red", False, p[0]), instance(2, (0.25, 0.08, 0.03), "brown", False, p[1]),
+        scene(instance(1, (0.07, 0.07, 0.04), "red", False, p[0]),
+              instance(2, (0.25, 0.08, 0.03), "brown", False, p[1]),
               distractor(3, "bottle", "purple", p[2])),
         [("grasp", None, "hammer", "handle"), ("hammer", "hammer", "button", None)],
         {"hammer": 2, "button": 1})

@@ -75,7 +75,8 @@ def test_unknown_object_word_is_named(tmp_path: Path) -> None:
 
 def test_missing_noun_says_which(tmp_path: Path) -> None:
     # the flower scene without its vase
-    instances = scene(instance(3, (0.22, 0.05, 0.04), "red", False, (0.5, 0.0)), distractor(2, "bottle", "green", (0.4, 0.2)))
+    instances = scene(instance(3, (0.22, 0.05, 0.04), "red", False, (0.5, 0.0)),
+                      distractor(2, "bottle", "green", (0.4, 0.2)))
     with pytest.raises(ObjectNotFound) as e:
         plan_task(RULES, tmp_path, "insert the flower into the vase", instances, {})
     assert e.value.noun == "vase" and "'vase'" in str(e.value) and e.value.exit_code == 1

@@ -104,7 +104,7 @@ def assign_slots(slots: dict[str, NounPhrase], candidates: list[ObjectCandidate]
                 cost[i, j], nouns[(i, j)] = value, noun
         finite = np.where(np.isfinite(cost), cost, 1e9)
         rows, cols = linear_sum_assignment(finite) if free else (np.array([], int), np.array([], int))
-        assigned = dict(zip(rows.tolist(), cols.tolist()))
+        assigned = dict(zip(rows.tolist(), cols.tolist(), strict=True))
         for i, slot in enumerate(group):
             phrase = slots[slot]
             j = assigned.get(i)

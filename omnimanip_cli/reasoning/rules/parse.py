@@ -101,5 +101,6 @@ def parse_instruction(instruction: str, kb: Knowledge) -> ParsedTask:
     raise UnknownInstruction(
         f"rules reasoner cannot parse the instruction {instruction!r}: {detail}. "
         f"Known actions: {', '.join(kb.known_actions())}. Known objects: {', '.join(kb.known_objects())}. "
-        f"Colours: {', '.join(sorted(kb.vocabulary.colours))}. Edit reasoning/data/*.yaml or use reasoner.backend openai."
+        f"Colours: {', '.join(sorted(kb.vocabulary.colours))}. "
+        "Edit reasoning/data/*.yaml or use reasoner.backend openai."
     )

@@ -42,7 +42,7 @@ def draw_axis_arrows(image: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray, 
     out = image.copy()
     scale = text_scale_for(max(10.0, image.shape[0] / 32.0))
     tips: dict[str, tuple[float, float]] = {}
-    for axis, label, colour in zip(axes, labels, colors):
+    for axis, label, colour in zip(axes, labels[:len(axes)], colors[:len(axes)], strict=True):
         d = axis / max(np.linalg.norm(axis), 1e-12)
         tip = o + length * d
         z = project_points(K, T_world_cam, tip[None])[1][0]
