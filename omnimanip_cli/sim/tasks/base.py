@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from omnimanip_cli.sim.errors import SimError
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, DISTRACTOR_KINDS, SceneObject, distractor, quat_z
 
@@ -126,7 +127,8 @@ def add_distractors(
     """One to three distractors placed by ``layout``; returns (objects, their params for scene.json).
 
     Names are the kind (``block``), numbered when repeated (``block_2``). Place task objects in the
-    layout first so distractors keep clear of them.
+    layout first so distractors keep clear of them. When the table is too full for the drawn count,
+    the ones that do not fit are left out (at least one must fit).
     """
     n = int(rng.integers(count[0], count[1] + 1))
     colors = [c for c in COLORS if c not in avoid_colors and c != "white"]
@@ -139,7 +141,12 @@ def add_distractors(
         scale = sample_scale(rng)
         color = str(rng.choice(colors))
         body, extents, radius = distractor(kind, name, scale, COLORS[color])
-        spot = layout.place(radius)
+        try:
+            spot = layout.place(radius)
+        except SimError:
+            if objects:
+                break
+            raise
         body.pos = (spot.x, spot.y, 0.0)
         body.quat = quat_z(spot.yaw)
         symmetry = "z" if kind in ("can", "ball", "bowl", "bottle") else "z2"

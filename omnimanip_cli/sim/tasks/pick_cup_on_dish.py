@@ -34,7 +34,8 @@ class PickCupOnDish(Task):
         layout = Layout(rng)
         dish_scale, cup_scale = sample_scale(rng), sample_scale(rng)
         dish_body, dish_dims = dish("dish", dish_scale, COLORS["blue"])
-        spot = layout.place(dish_dims["radius"] + 0.01)
+        # the palm reaches 0.1 m either side of the TCP along the fingers: keep tall distractors out
+        spot = layout.place(max(dish_dims["radius"] + 0.01, 0.11))
         dish_body.pos, dish_body.quat = (spot.x, spot.y, 0.0), quat_z(spot.yaw)
 
         cup_body, cup_dims = cup("cup", cup_scale, COLORS[str(rng.choice(["white", "red", "yellow", "green"]))])

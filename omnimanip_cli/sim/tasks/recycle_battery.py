@@ -26,6 +26,7 @@ if TYPE_CHECKING:
     from omnimanip_cli.sim.state import SimState
 
 CARRY_HEIGHT = 0.26  # TCP height while carrying: clears the tallest distractor (about 0.19 m)
+PALM_CLEARANCE = 0.10
 
 
 def battery(name: str, scale: float) -> tuple[Body, dict[str, float]]:
@@ -46,7 +47,8 @@ def battery(name: str, scale: float) -> tuple[Body, dict[str, float]]:
 
 def recycling_bin(name: str, scale: float) -> tuple[Body, dict[str, float]]:
     """An open green bin, inner 15 x 13 cm and 9 cm tall at scale 1, with a mark on its +x wall."""
-    inner_x, inner_y, height, wall, base = 0.15 * scale, 0.13 * scale, 0.09 * scale, 0.008, 0.008
+    # a thick floor: a dropped battery hits it at ~1.3 m/s and soft contacts let it sink a few mm
+    inner_x, inner_y, height, wall, base = 0.15 * scale, 0.13 * scale, 0.09 * scale, 0.008, 0.016
     body = Body(name, free=True)
     add_open_box(body, "", (inner_x, inner_y), height, wall, base, COLORS["green"], density=400.0)
     body.box("mark", (0.0006, inner_y * 0.2, height * 0.2), (inner_x / 2 + wall + 0.0006, 0, height * 0.55),
@@ -68,7 +70,8 @@ class RecycleBattery(Task):
         bin_body.pos, bin_body.quat = (bin_spot.x, bin_spot.y, 0.0), quat_z(bin_spot.yaw)
 
         battery_body, battery_dims = battery("battery", battery_scale)
-        battery_spot = layout.place(0.035)
+        # keep-out of the hand's palm (0.1 m either side of the TCP along the fingers) while grasping
+        battery_spot = layout.place(PALM_CLEARANCE)
         battery_body.pos, battery_body.quat = (battery_spot.x, battery_spot.y, 0.0), quat_z(battery_spot.yaw)
 
         distractors, distractor_params = add_distractors(layout, rng, avoid_colors=("green",))
@@ -113,6 +116,8 @@ class RecycleBattery(Task):
         scripted.grasp_top_down(env, grasp_at, yaw=yaw, symmetric=True, approach_height=0.10)
         scripted.lift(env, CARRY_HEIGHT - grasp_at[2], speed=0.2)
         opening = gt.part_position("bin", "opening")
-        release_at = np.array([opening[0], opening[1], opening[2] + 0.05])
-        # across at carry height, then straight down into the opening
-        scripted.place_top_down(env, release_at, approach_height=CARRY_HEIGHT - release_at[2], retreat=0.08)
+        # across at carry height, then down until the battery hangs just below the rim; let go there
+        release_at = np.array([opening[0], opening[1], opening[2] + 0.005])
+        scripted.place_top_down(env, release_at, approach_height=CARRY_HEIGHT - release_at[2], release=False)
+        scripted.set_gripper(env, 0.6, 0.4)
+        scripted.move_by(env, (0.0, 0.0, 0.08))
