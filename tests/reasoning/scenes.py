@@ -45,8 +45,9 @@ def task_scenes() -> dict[str, tuple[str, InstancesArtifact, list[tuple], dict[s
     out = {}
     out["pour_tea"] = (
         "pour tea into the cup",
-        scene(distractor(1, "block", "green", p[0]), instance(2, (0.20, 0.12, 0.14), "white", False, p[1]),
-              instance(3, (0.085, 0.06, 0.08), "blue", True, p[2])),
+        # sizes as the suite builds them (sim/tasks/pour_tea at seed 0): a wide cup beside a bowl
+        scene(distractor(1, "bowl", "green", p[0]), instance(2, (0.21, 0.10, 0.15), "white", False, p[1]),
+              instance(3, (0.093, 0.093, 0.061), "blue", True, p[2]), distractor(4, "can", "red", p[3])),
         [("grasp", None, "teapot", "handle"), ("pour", "teapot", "cup", None)],
         {"teapot": 2, "cup": 3})
     out["insert_flower"] = (
@@ -58,7 +59,7 @@ def task_scenes() -> dict[str, tuple[str, InstancesArtifact, list[tuple], dict[s
     out["insert_pen"] = (
         "insert the pen into the holder",
         scene(instance(1, (0.14, 0.012, 0.012), "dark", False, p[0]), distractor(2, "can", "red", p[1]),
-              instance(3, (0.075, 0.075, 0.11), "grey", True, p[2]), distractor(4, "ball", "yellow", p[3])),
+              instance(3, (0.035, 0.035, 0.079), "grey", True, p[2]), distractor(4, "bowl", "yellow", p[3])),
         [("grasp", None, "pen", None), ("insert", "pen", "holder", None)],
         {"pen": 1, "holder": 3})
     out["recycle_battery"] = (
@@ -103,7 +104,9 @@ def task_scenes() -> dict[str, tuple[str, InstancesArtifact, list[tuple], dict[s
         {"hammer": 2, "button": 1})
     out["press_red_button"] = (
         "press the red button",
-        scene(instance(1, (0.07, 0.07, 0.04), "blue", False, p[0]), instance(2, (0.07, 0.07, 0.04), "red", False, p[1]),
+        # a red ball too: colour alone does not make a button
+        scene(instance(1, (0.09, 0.09, 0.063), "purple", False, p[0]),
+              instance(2, (0.074, 0.074, 0.055), "red", False, p[1]),
               distractor(3, "ball", "red", p[2])),
         [("press", None, "red button", "top")],
         {"red button": 2})

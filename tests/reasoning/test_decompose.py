@@ -31,7 +31,7 @@ def test_openai_plan_sends_the_marked_images(fake_server: FakeChatServer, openai
     fake_server.script = [Step(content=GOOD)]
     plan = plan_task(openai_config, tmp_path, INSTRUCTION, INSTANCES, {"front": _marked(), "marked_side": _marked()})
     assert [(s.action, s.active, s.passive, s.part) for s in plan.stages] == STAGES
-    assert plan.reasoner == "openai" and plan.obstacles == [1]
+    assert plan.reasoner == "openai" and plan.obstacles == [1, 4]
     parts = fake_server.received[0]["messages"][1]["content"]
     names = [p["text"] for p in parts if p["type"] == "text"][1:]
     assert names == ["Image 'marked_front':", "Image 'marked_side':"]

@@ -49,6 +49,14 @@ def test_red_button_chosen_by_colour(red_id: int, tmp_path: Path) -> None:
     assert plan.obstacles == [other]
 
 
+def test_a_relation_picks_but_never_rejects(tmp_path: Path) -> None:
+    # one cup beside (not on) the dish, as a noisy cloud may look: still the cup of the task
+    instances = scene(instance(1, (0.085, 0.06, 0.08), "white", True, (0.4, 0.2)),
+                      instance(2, (0.16, 0.16, 0.018), "blue", False, (0.5, -0.1)))
+    plan = plan_task(RULES, tmp_path, "pick up the cup on the dish", instances, {})
+    assert {o.label: o.instance_id for o in plan.objects} == {"cup": 1, "dish": 2}
+
+
 def test_colour_synonym_and_missing_colour(tmp_path: Path) -> None:
     instances = scene(instance(1, (0.07, 0.07, 0.04), "grey", False), instance(2, (0.07, 0.07, 0.04), "blue", False))
     plan = plan_task(RULES, tmp_path, "Press the gray button.", instances, {})

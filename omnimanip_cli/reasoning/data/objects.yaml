@@ -1,5 +1,5 @@
 # Object vocabulary of the rules reasoner: nouns, synonyms, and what segment should measure for them.
-# The simulator's objects are procedural (TASKS.md): sizes are those objects' at scale 1, widened for
+# The simulator's objects are procedural (TASKS.md): sizes are those objects' (sim/tasks), widened for
 # the +-15 % scale randomisation and for partial single-view clouds. Ranges are soft: matching cost
 # grows with the log-ratio outside a range (see matching.py), so a slightly small cup still matches.
 # extents: [long, short, height] in metres (segment: gravity-aligned principal axes, then height).
@@ -35,8 +35,8 @@ nouns:
     grasp_part: handle
   cup:
     synonyms: [cup, mug, teacup]
-    extents: {long: [0.05, 0.12], short: [0.045, 0.10], height: [0.055, 0.12]}
-    aspect: [0.6, 1.9]
+    extents: {long: [0.05, 0.12], short: [0.045, 0.11], height: [0.05, 0.12]}
+    aspect: [0.5, 1.9]       # the pour_tea cup is wide: 9 cm across, 6 cm tall
     open_top: true
     grasp_part: null
   dish:
@@ -63,8 +63,8 @@ nouns:
     grasp_part: null
   holder:
     synonyms: [pen holder, pencil holder, holder, pen cup]
-    extents: {long: [0.05, 0.11], short: [0.05, 0.11], height: [0.08, 0.15]}
-    aspect: [0.9, 2.6]
+    extents: {long: [0.03, 0.11], short: [0.03, 0.11], height: [0.06, 0.15]}
+    aspect: [0.8, 3.0]       # the suite's holder is slim: 3.5 cm across, 8 cm tall
     open_top: true
   battery:
     synonyms: [battery, cell]
@@ -98,8 +98,8 @@ nouns:
     grasp_part: handle
   button:
     synonyms: [button, switch, buzzer]
-    extents: {long: [0.035, 0.13], short: [0.035, 0.13], height: [0.015, 0.06]}
-    aspect: [0.12, 0.8]      # squat: a ball of the same width is not a button
+    extents: {long: [0.035, 0.13], short: [0.035, 0.13], height: [0.015, 0.08]}
+    aspect: [0.12, 0.85]     # squat (base and cap): a ball of the same width is not a button
     open_top: false
     grasp_part: top          # pressed from above
   laptop:

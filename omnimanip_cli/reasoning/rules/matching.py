@@ -9,6 +9,8 @@ Cost of a noun for an instance (0 = fits everything the vocabulary expects):
 - a label segment already knows (oracle, grounded_sam): 0 if it names the noun, LABEL_COST if not;
 - a relation (``on``): RELATION_COST when the instance does not stand on its anchor.
 Nouns without relations are assigned first (scipy's linear_sum_assignment), then the related ones.
+The "not in the scene" limit applies to the descriptor cost alone: a relation picks among candidates
+(which cup is on the dish) but never rejects the only one (a noisy cloud may not look "on").
 """
 
 from __future__ import annotations
@@ -92,24 +94,26 @@ def assign_slots(slots: dict[str, NounPhrase], candidates: list[ObjectCandidate]
         free = [c for c in candidates if c.mark not in {m.mark for m in matches.values()}]
         if not group:
             continue
-        cost = np.full((len(group), max(len(free), 1)), np.inf)
+        cost = np.full((len(group), max(len(free), 1)), np.inf)  # descriptor cost: the limit
+        total = cost.copy()  # plus relations: what the assignment minimises
         nouns: dict[tuple[int, int], str] = {}
         for i, slot in enumerate(group):
             for j, c in enumerate(free):
                 value, noun = _phrase_cost(slots[slot], c, kb)
+                relation = 0.0
                 if slot in related:
                     anchor = matches[relations[slot][1]]
                     support = next(x for x in candidates if x.mark == anchor.mark)
-                    value += 0.0 if stands_on(c, support) else RELATION_COST
-                cost[i, j], nouns[(i, j)] = value, noun
-        finite = np.where(np.isfinite(cost), cost, 1e9)
+                    relation = 0.0 if stands_on(c, support) else RELATION_COST
+                cost[i, j], total[i, j], nouns[(i, j)] = value, value + relation, noun
+        finite = np.where(np.isfinite(total), total, 1e9)
         rows, cols = linear_sum_assignment(finite) if free else (np.array([], int), np.array([], int))
         assigned = dict(zip(rows.tolist(), cols.tolist(), strict=True))
         for i, slot in enumerate(group):
             phrase = slots[slot]
             j = assigned.get(i)
             if j is None or cost[i, j] > max_cost:
-                best = int(np.argmin(finite[i])) if free else None
+                best = int(np.argmin(np.where(np.isfinite(cost[i]), cost[i], 1e9))) if free else None
                 hint = (f"; closest instance {_describe(free[best])} costs {cost[i, best]:.2f} "
                         f"(limit {max_cost:g})" if best is not None else "; no instance is left for it")
                 raise ObjectNotFound(phrase.text, f"no object in the scene matches {phrase.text!r} "
