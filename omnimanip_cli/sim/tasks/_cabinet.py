@@ -10,7 +10,8 @@ one finger between bar and front while its palm passes above the cabinet top (SI
 Named parts (sites): ``cabinet/top`` (top surface centre), ``cabinet/drawer/handle`` (bar centre),
 ``cabinet/drawer/front`` (outer face centre of the drawer front), ``cabinet/drawer/opening`` and
 ``cabinet/drawer/bottom`` (the drawer box). Drawer and carcass never collide (parent and child
-bodies): the slide joint carries the drawer and its limits are the stops.
+bodies, excluded explicitly since the carcass is fixed): the slide joint carries the drawer and its
+limits are the stops.
 
 The cabinet is fixed (no free joint) and placed beyond the layout workspace, its front facing the
 robot, so that the handle moves inside the workspace (x about 0.38 .. 0.58) as the drawer opens.
@@ -32,6 +33,9 @@ NAME = "cabinet"
 DISTRACTOR_Y = (-0.34, 0.34)
 SLIDE_JOINT = f"{NAME}/drawer_slide"
 HANDLE_PART = "drawer/handle"
+# A fixed root body is welded to the world, so MuJoCo's parent-child filter does not apply: exclude
+# carcass-drawer contacts explicitly (the slide joint carries the drawer, its limits are the stops).
+CONTACT_EXCLUDE = f'<exclude body1="{NAME}" body2="{NAME}/drawer"/>'
 
 PANEL = 0.012  # carcass panel thickness
 FRONT_THICKNESS = 0.014
