@@ -33,3 +33,64 @@ def euclidean_clusters(points: np.ndarray, eps: float) -> list[Cluster]:
     groups = [g for g in np.split(order, splits)]
     groups.sort(key=lambda g: (-len(g), int(g.min())))
     return [Cluster(indices=g) for g in groups]
+
+
+def chroma(colors: np.ndarray) -> np.ndarray:
+    """RGB normalised by its sum: shading changes brightness, hardly the chromaticity."""
+    return colors / np.maximum(colors.sum(axis=1, keepdims=True), 1e-6)
+
+
+def colour_components(points: np.ndarray, colors: np.ndarray, eps: float, max_step: float) -> np.ndarray:
+    """Component label per point of the eps-graph restricted to edges between similar chromaticities."""
+    n = len(points)
+    pairs = cKDTree(points).query_pairs(eps, output_type="ndarray")
+    c = chroma(colors)
+    if len(pairs):
+        pairs = pairs[np.linalg.norm(c[pairs[:, 0]] - c[pairs[:, 1]], axis=1) <= max_step]
+    graph = coo_matrix((np.ones(len(pairs), np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    return connected_components(graph, directed=False)[1]
+
+
+def _footprint_area(xy: np.ndarray) -> float:
+    if len(xy) < 3:
+        return 0.0
+    import cv2
+
+    hull = cv2.convexHull(xy.astype(np.float32))
+    return float(cv2.contourArea(hull))
+
+
+def split_stacked(points: np.ndarray, colors: np.ndarray, heights: np.ndarray, xy: np.ndarray, eps: float,
+                  min_points: int, *, max_step: float = 0.05, max_support_thickness: float = 0.025
+                  ) -> list[np.ndarray]:
+    """Split a cluster into an object and the flat support it stands on (a cup on a dish), else keep it.
+
+    Touching objects form one Euclidean cluster. They are told apart only in the one case a tabletop
+    scene makes common and unambiguous: a differently coloured, thin, wider support (dish, tray, mat)
+    with an object rising well above it. A lid on a jar or a cap on a button is not split.
+    """
+    labels = colour_components(points, colors, eps, max_step)
+    ids, counts = np.unique(labels, return_counts=True)
+    big = ids[np.argsort(-counts)][: 4]
+    big = [b for b in big if counts[ids == b][0] >= min_points]
+    for support in big:
+        s = labels == support
+        s_top = float(np.percentile(heights[s], 95))
+        if s_top > max_support_thickness:
+            continue
+        for upper in big:
+            if upper == support:
+                continue
+            u = labels == upper
+            rise = float(heights[u].max()) - s_top
+            if (float(np.percentile(heights[u], 5)) >= s_top - 0.01 and rise >= 2.0 * s_top
+                    and _footprint_area(xy[s]) >= 2.0 * _footprint_area(xy[u])):
+                core = np.flatnonzero(s | u)
+                rest = np.flatnonzero(~(s | u))
+                owner = u[core]
+                if len(rest):  # small colour fragments join the nearer part
+                    _, nearest = cKDTree(points[core]).query(points[rest])
+                    owner = np.concatenate([owner, u[core][nearest]])
+                    core = np.concatenate([core, rest])
+                return [core[owner], core[~owner]]
+    return [np.arange(len(points))]

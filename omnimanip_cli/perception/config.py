@@ -24,6 +24,15 @@ class GeometricSegmentParams(_Section):
     min_points: int = Field(30, ge=1, description="clusters with fewer points are skipped and listed")
     max_extent: float = Field(0.6, gt=0, description="clusters larger than this (robot arm, background) are "
                               "skipped, m")
+    workspace_min: list[float] | None = Field([0.2, -1.0, -0.5], description="world-frame box the objects "
+                                              "stand in (robot base at the origin stays out); null: no box")
+    workspace_max: list[float] | None = Field([1.6, 1.0, 1.0], description="upper corner of that box")
+    max_float_height: float = Field(0.03, gt=0, description="a cluster whose lowest point is higher than this "
+                                    "above the plane does not stand on it (gripper, arm) and is skipped, m")
+    drop_cut_by_border: bool = Field(True, description="skip clusters cut by the image border in every camera "
+                                     "that sees them (robot base, objects out of view)")
+    split_stacked: bool = Field(True, description="split an object from the thin, wider, differently coloured "
+                                "support it stands on (cup on a dish)")
     min_mask_pixels: int = Field(20, ge=1, description="an instance seen by fewer pixels in every camera is "
                                  "flagged")
 
@@ -45,7 +54,7 @@ class SegmentConfig(_Section):
 
 
 class CompletionMeshParams(_Section):
-    symmetry_tolerance: float = Field(0.1, gt=0, description="max relative radius deviation (80th percentile) "
+    symmetry_tolerance: float = Field(0.08, gt=0, description="max relative radius deviation (80th percentile) "
                                       "to call an object rotationally symmetric about the up axis")
     voxel_size: float = Field(0.003, gt=0, description="voxel size of the volumetric surface, m")
     min_points: int = Field(50, ge=4, description="instances with fewer fused points get no mesh (flagged)")
@@ -69,7 +78,7 @@ class CanonicalizeConfig(_Section):
     backend: str = Field("geometric", description="geometric | oracle | genpose")
     genpose_weights_path: str | None = None
     surface_samples: int = Field(4000, ge=100, description="mesh surface samples for axes and sign rules")
-    rotational_tolerance: float = Field(0.1, gt=0, description="max relative radius deviation of a "
+    rotational_tolerance: float = Field(0.07, gt=0, description="max relative radius deviation of a "
                                         "rotationally symmetric object")
-    bilateral_tolerance: float = Field(0.15, gt=0, description="max mean mirror distance / size of a "
-                                       "bilaterally symmetric object")
+    bilateral_tolerance: float = Field(0.02, gt=0, description="max extra mean distance of the mirrored "
+                                       "surface (over sampling noise), relative to the object size")

@@ -9,7 +9,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.protocol import CameraFrame
-from omnimanip_cli.perception.clustering import euclidean_clusters
+from omnimanip_cli.perception.clustering import euclidean_clusters, split_stacked
 from omnimanip_cli.perception.config import GeometricSegmentParams
 from omnimanip_cli.perception.descriptors import ShapeDescriptors, color_name, robust_color, shape_descriptors
 from omnimanip_cli.perception.errors import NothingOnPlaneError
@@ -84,6 +84,32 @@ def grow_into(points: np.ndarray, ids: np.ndarray, low: np.ndarray, eps: float, 
     return np.concatenate(out_pts), np.concatenate(out_ids)
 
 
+def skip_reason(members: np.ndarray, heights: np.ndarray, camera_index: np.ndarray, pixels: np.ndarray,
+                sizes: list[tuple[int, int]], params: GeometricSegmentParams) -> str | None:
+    """Why a cluster is not an object on the table (None when it is one)."""
+    where = np.round(members.mean(axis=0), 3).tolist()
+    size = float(np.max(members.max(axis=0) - members.min(axis=0)))
+    if len(members) < params.min_points:
+        return f"cluster of {len(members)} points at {where}: fewer than min_points={params.min_points}"
+    if size > params.max_extent:
+        return (f"cluster of {len(members)} points at {where}: {size:.2f} m across, larger than "
+                f"max_extent={params.max_extent} (robot or background)")
+    if float(heights.min()) > params.max_float_height:
+        return (f"cluster of {len(members)} points at {where}: its lowest point is {heights.min():.3f} m above "
+                f"the plane, it does not stand on it (robot, held object)")
+    if params.drop_cut_by_border and all(_touches_border(pixels[camera_index == ci], sizes[ci])
+                                         for ci in np.unique(camera_index)):
+        return (f"cluster of {len(members)} points at {where}: cut by the image border in every camera "
+                "that sees it (robot base, object out of view)")
+    return None
+
+
+def _touches_border(pixels: np.ndarray, size: tuple[int, int], margin: int = 2) -> bool:
+    h, w = size
+    v, u = np.divmod(pixels, w)
+    return bool(np.any((u < margin) | (u >= w - margin) | (v < margin) | (v >= h - margin)))
+
+
 def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams) -> SceneSegmentation:
     """Instances standing on the support plane, with a label image per camera.
 
@@ -96,20 +122,29 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
                               up_prior=None if params.up_prior is None else np.asarray(params.up_prior),
                               up_tolerance_deg=params.up_tolerance_deg)
     h = plane.height(pts)
-    candidate = np.flatnonzero((h > params.min_height) & (h < params.max_height))
+    inside = np.ones(len(pts), bool)
+    if params.workspace_min is not None:
+        inside &= np.all(pts >= np.asarray(params.workspace_min), axis=1)
+    if params.workspace_max is not None:
+        inside &= np.all(pts <= np.asarray(params.workspace_max), axis=1)
+    candidate = np.flatnonzero((h > params.min_height) & (h < params.max_height) & inside)
     skipped: list[str] = []
     kept: list[np.ndarray] = []
+    sizes = [(f.height, f.width) for f in frames]
     for cluster in euclidean_clusters(pts[candidate], params.cluster_eps):
-        members = pts[candidate[cluster.indices]]
-        size = float(np.max(members.max(axis=0) - members.min(axis=0)))
-        where = np.round(members.mean(axis=0), 3).tolist()
-        if len(members) < params.min_points:
-            skipped.append(f"cluster of {len(members)} points at {where}: fewer than min_points={params.min_points}")
-        elif size > params.max_extent:
-            skipped.append(f"cluster of {len(members)} points at {where}: {size:.2f} m across, larger than "
-                           f"max_extent={params.max_extent} (robot or background)")
-        else:
-            kept.append(members)
+        idx = candidate[cluster.indices]
+        parts = [idx]
+        if params.split_stacked and len(idx) >= 2 * params.min_points:
+            xy = (pts[idx] - plane.frame()[:3, 3]) @ plane.frame()[:3, :2]
+            parts = [idx[p] for p in split_stacked(pts[idx], fused.colors[ds][idx], h[idx], xy,
+                                                   params.cluster_eps, params.min_points)]
+        for part in parts:
+            reason = skip_reason(pts[part], h[part], fused.camera_index[ds][part], fused.pixels[ds][part],
+                                 sizes, params)
+            if reason:
+                skipped.append(reason)
+            else:
+                kept.append(pts[part])
     if not kept:
         raise NothingOnPlaneError(
             f"nothing stands on the support plane (plane with {plane.inliers} points; "
@@ -117,7 +152,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
             + (f": {skipped[0]}" if skipped else "") + ")")
     instance_points = np.concatenate(kept)
     instance_ids = np.concatenate([np.full(len(m), i + 1, np.int32) for i, m in enumerate(kept)])
-    low = pts[(h > params.mask_min_height) & (h <= params.min_height)]
+    low = pts[(h > params.mask_min_height) & (h <= params.min_height) & inside]
     instance_points, instance_ids = grow_into(instance_points, instance_ids, low, params.cluster_eps)
     labels: dict[str, np.ndarray] = {}
     for frame in frames:

@@ -1,15 +1,141 @@
-"""Stage `mesh`: not built yet (see the issue tracker); it fails with a clear message."""
+"""Stage `mesh`: a closed world-frame mesh per instance (paper 3.2).
+
+Backends (``mesh.backend``): ``completion`` (symmetry completion of the fused partial cloud and a
+closed iso-surface), ``oracle`` (the simulator's meshes from RUN/sim/), ``triposr`` (single-view
+generator adapter, needs local weights). Writes meshes.json and <object>.ply (world frame).
+"""
 
 from __future__ import annotations
 
-from omnimanip_cli.stages._unbuilt import UnbuiltStage
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from omnimanip_cli.artifacts.io import read_npz, read_ply, write_ply_atomic
+from omnimanip_cli.artifacts.models import InstancesArtifact, MeshEntry, MeshesArtifact, TaskPlanArtifact
+from omnimanip_cli.artifacts.observation import read_observation
+from omnimanip_cli.artifacts.rundir import RunDir
+from omnimanip_cli.artifacts.store import read_artifact, write_artifact
+from omnimanip_cli.backends import get_backend, register
+from omnimanip_cli.environment.protocol import CameraFrame
+from omnimanip_cli.perception.errors import PerceptionError
+from omnimanip_cli.perception.marks import mark_color
+from omnimanip_cli.perception.naming import object_names
+from omnimanip_cli.perception.plane import Plane
+from omnimanip_cli.perception.pointcloud import camera_cloud
+from omnimanip_cli.perception.reconstruction import ReconstructedMesh, reconstruct
+from omnimanip_cli.stages.base import Stage, StageContext, StageFailed
+from omnimanip_cli.viz.recorder import Recorder
 
 
-class MeshStage(UnbuiltStage):
+@dataclass
+class MeshJob:
+    """One instance to mesh: its fused points (with the eye that saw each) and the scene's cameras."""
+
+    instance_id: int
+    name: str
+    points: np.ndarray
+    viewpoints: np.ndarray
+    masks: dict[str, np.ndarray]
+    frames: Sequence[CameraFrame]
+    plane: Plane
+
+
+@register("mesh", "completion")
+def completion_backend(ctx: StageContext, job: MeshJob) -> ReconstructedMesh:
+    return reconstruct(job.points, job.viewpoints, job.plane, job.frames, ctx.config.mesh.completion)
+
+
+@register("mesh", "oracle")
+def oracle_backend(ctx: StageContext, job: MeshJob) -> ReconstructedMesh:
+    from omnimanip_cli.perception.oracle import oracle_mesh
+
+    return oracle_mesh(ctx.run.sim_dir, job.masks)
+
+
+@register("mesh", "triposr")
+def triposr_backend(ctx: StageContext, job: MeshJob) -> ReconstructedMesh:
+    from omnimanip_cli.perception.generator import generate_mesh
+
+    return generate_mesh(job.frames, job.masks, job.points, ctx.config.mesh.triposr)
+
+
+def plane_of(instances: InstancesArtifact, path: object) -> Plane:
+    if instances.plane is None:
+        raise StageFailed(f"{path}: no support plane in instances.json; mesh needs one (gravity direction)")
+    return Plane(np.asarray(instances.plane.normal, float), float(instances.plane.offset), instances.plane.inliers)
+
+
+def instance_labels(run: RunDir) -> dict[int, str]:
+    """Instance id -> object name: the task plan's labels first, then the segment backend's labels."""
+    seg = run.stage_dir("segment")
+    instances = read_artifact(seg / "instances.json", InstancesArtifact)
+    labels: dict[int, str | None] = {i.id: i.label for i in instances.instances}
+    plan_path = seg / "task_plan.json"
+    if plan_path.is_file():
+        for obj in read_artifact(plan_path, TaskPlanArtifact).objects:
+            if obj.instance_id in labels:
+                labels[obj.instance_id] = obj.label
+    return object_names(labels)
+
+
+class MeshStage(Stage):
     name = "mesh"
     requires = ("observation", "segment")
     sections = ("mesh",)
-    missing = "per-object mesh reconstruction (completion/oracle/triposr backends)"
+
+    def run(self, ctx: StageContext) -> None:
+        obs = read_observation(ctx.run.root)
+        seg_dir = ctx.run.stage_dir("segment")
+        instances = read_artifact(seg_dir / "instances.json", InstancesArtifact)
+        plane = plane_of(instances, seg_dir / "instances.json")
+        frames = list(obs.cameras.values())
+        masks = {cam: read_npz(seg_dir / f"masks_{cam}.npz", "labels", ndim=2,
+                               shape=(f.height, f.width)) for cam, f in obs.cameras.items()}
+        clouds = {f.name: camera_cloud(f) for f in frames}
+        names = instance_labels(ctx.run)
+        backend_name = ctx.config.mesh.backend
+        backend = get_backend("mesh", backend_name)
+        entries: list[MeshEntry] = []
+        for inst in instances.instances:
+            name = names[inst.id]
+            base = dict(instance_id=inst.id, label=name)
+            if inst.flagged:
+                entries.append(MeshEntry(**base, file="", vertices=0, faces=0, watertight=False, method="none",
+                                         flagged=f"segment flagged it: {inst.flagged}"))
+                continue
+            pts, eyes = [], []
+            for f in frames:
+                c = clouds[f.name]
+                hit = masks[f.name].reshape(-1)[c.pixels] == inst.id
+                pts.append(c.points[hit])
+                eyes.append(np.repeat(np.asarray(f.T_world_cam, float)[None, :3, 3], int(hit.sum()), axis=0))
+            job = MeshJob(inst.id, name, np.concatenate(pts), np.concatenate(eyes),
+                          {cam: m == inst.id for cam, m in masks.items()}, frames, plane)
+            ctx.progress(f"mesh: {name} ({len(job.points)} points)")
+            try:
+                mesh = backend(ctx, job)
+            except PerceptionError as e:
+                entries.append(MeshEntry(**base, file="", vertices=0, faces=0, watertight=False, method="none",
+                                         flagged=str(e)))
+                continue
+            write_ply_atomic(ctx.out / f"{name}.ply", mesh.vertices, mesh.faces)
+            entries.append(MeshEntry(**base, file=f"mesh/{name}.ply", vertices=len(mesh.vertices),
+                                     faces=len(mesh.faces), watertight=mesh.watertight, method=mesh.method,
+                                     completion=mesh.completion))
+        if not any(e.file for e in entries):
+            reasons = "; ".join(f"{e.label}: {e.flagged}" for e in entries) or "no instances"
+            raise StageFailed(f"mesh: no instance could be meshed ({reasons})")
+        write_artifact(ctx.out / "meshes.json", MeshesArtifact(backend=backend_name, meshes=entries))
+
+    def log(self, run: RunDir, rec: Recorder) -> None:
+        meshes = read_artifact(run.stage_dir(self.name) / "meshes.json", MeshesArtifact)
+        for entry in meshes.meshes:
+            if not entry.file:
+                continue
+            v, f = read_ply(run.root / entry.file)
+            rec.mesh(f"/mesh/{entry.label or entry.instance_id}", v, f, color=mark_color(entry.instance_id))
 
 
 STAGE = MeshStage()

@@ -1,0 +1,1 @@
+"""Evaluation of the stages against simulator ground truth (``omnimanip eval ...``)."""
