@@ -12,7 +12,11 @@ TABLE_HALF = (0.65, 0.8, 0.025)
 TABLE_CENTER_XY = (0.45, 0.0)
 
 # Measured in SIM-NOTES: elliptic cones with a high impratio hold grasps; Euler at 2 ms.
-_OPTIONS = '<option timestep="0.002" integrator="Euler" cone="elliptic" impratio="100"/>'
+_OPTIONS = (
+    '<option timestep="0.002" integrator="Euler" cone="elliptic" impratio="100">'
+    # flat-on-flat contacts (cup base on dish) need several contact points; default on in 4.x only
+    '<flag multiccd="enable"/></option>'
+)
 
 
 def _table_xml() -> str:
