@@ -14,19 +14,22 @@ bodies, excluded explicitly since the carcass is fixed): the slide joint carries
 limits are the stops.
 
 The cabinet is fixed (no free joint) and placed beyond the layout workspace, its front facing the
-robot, so that the handle moves inside the workspace (x about 0.38 .. 0.58) as the drawer opens.
+robot, so that the handle moves inside the workspace (about 0.35 .. 0.62 m from the base) as the drawer opens.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from omnimanip_cli.sim import scripted
 from omnimanip_cli.sim.layout import Layout
 from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, quat_axis_to, quat_z
+
+if TYPE_CHECKING:
+    from omnimanip_cli.sim.environment import SimEnvironment
 
 NAME = "cabinet"
 # Distractors may stand a little wider than the default workspace: the open drawer takes its middle.
@@ -172,6 +175,6 @@ def open_fraction(joint_value: float, travel: float) -> float:
     return float(joint_value / travel)
 
 
-def handle_grasp_pose(env: Any, handle: np.ndarray, yaw: float) -> np.ndarray:
+def handle_grasp_pose(env: SimEnvironment, handle: np.ndarray, yaw: float) -> np.ndarray:
     """Top-down TCP pose straddling the bar: fingers close along the drawer axis (TCP x along the bar)."""
     return scripted.down_pose(handle, scripted.nearest_yaw(env, yaw + np.pi / 2))
