@@ -52,7 +52,7 @@ def scene_xml(scene: TaskScene, third_person: CameraSpec, image_size: tuple[int,
   <visual>
     <global offwidth="{max(width, 640)}" offheight="{max(height, 480)}"/>
     <quality shadowsize="0"/>
-    <headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.25 0.25 0.25" specular="0.05 0.05 0.05"/>
     <map znear="0.01" zfar="50"/>
   </visual>
   <asset>
@@ -62,8 +62,8 @@ def scene_xml(scene: TaskScene, third_person: CameraSpec, image_size: tuple[int,
     {extra.get("asset", "")}
   </asset>
   <worldbody>
-    <light name="key" pos="0.6 -0.6 2.0" dir="-0.1 0.3 -1" diffuse="0.55 0.55 0.55" castshadow="false"/>
-    <light name="fill" pos="1.2 0.8 1.6" dir="-0.5 -0.4 -1" diffuse="0.3 0.3 0.3" castshadow="false"/>
+    <light name="key" pos="0.6 -0.6 2.0" dir="-0.1 0.3 -1" diffuse="0.35 0.35 0.35" castshadow="false"/>
+    <light name="fill" pos="1.2 0.8 1.6" dir="-0.5 -0.4 -1" diffuse="0.15 0.15 0.15" castshadow="false"/>
     <geom name="floor" type="plane" size="4 4 0.1" pos="0 0 -0.77" material="floor" contype="0" conaffinity="0"/>
 {_table_xml()}
     <camera name="{THIRD_PERSON}" pos="{fmt(cam_pos)}" xyaxes="{fmt(cam_xyaxes)}" fovy="{third_person.fovy_deg:.6g}"/>
