@@ -69,7 +69,7 @@ def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(3) + K + K @ K * (1.0 / (1.0 + c))
 
 
-def _reachable(env: SimEnvironment, poses: list[np.ndarray], steps: int = 8) -> bool:
+def path_reachable(env: SimEnvironment, poses: list[np.ndarray], steps: int = 8) -> bool:
     """Whether IK follows straight-line segments through ``poses`` (from the last commanded pose),
     warm-started like ``move_to`` does."""
     q = env.state.arm_q()
@@ -129,7 +129,7 @@ def hang_vertical(
     for phi in APPROACH_AZIMUTHS_DEG:
         R = rot_z(np.radians(phi - phi_now)) @ R_vertical
         low = pose(R, np.array([T[0, 3], T[1, 3], lowest_z]))
-        if _reachable(env, [pose(R, T[:3, 3]), low]):
+        if path_reachable(env, [pose(R, T[:3, 3]), low]):
             break
     else:
         where = np.round(T[:3, 3], 3).tolist()
