@@ -3,17 +3,17 @@
 Scene: a hammer lying flat (``hammer``: a handle box along x and a head block across its +x end,
 bottoms flush; sites ``hammer/head`` (head centre), ``hammer/face`` (centre of the head's bottom
 face, which strikes), ``hammer/handle`` (grasp point on the handle, 3.5 cm from the head),
-``hammer/handle_end``), a button fixed on the table (``button``: a base disc and a cap, child body
-``button/cap`` on the spring-loaded slide joint ``button/cap/press`` (0 up, -10 mm bottomed out);
-sites ``button/cap/top`` (cap top centre), ``button/top`` (base top centre)), one to three
-distractors. The spring (120 N/m, preloaded 2 mm) needs ~0.8 N at the threshold.
-Success, judged at episode end from the state (the core has no per-step hook, so "while held"
-means held at the end): the cap is pressed at least PRESS_THRESHOLD (5 mm, half its travel), the
+``hammer/handle_end``), the suite's push button fixed on the table (``button``, from ``_button.py``:
+cap on the spring-loaded slide joint ``button/cap/press``, value = depression, 10 mm travel; site
+``button/cap/top``), one to three distractors.
+Success, judged at episode end from the state (the core has no per-step hook and the button's latch
+cannot tell what pressed it, so "while the hammer is held" means held at the end): the cap is down
+at least the button's threshold (60 % of its travel, 6 mm, ``params["button"]["threshold"]``), the
 hammer's head touches the cap, both fingers hold the hammer, and no robot geom touches the button
 (the hammer pressed it, not the hand).
 Oracle: top-down grasp on the handle (ramped closing), lift above every object, turn the hammer so
 its handle points along y towards the table's centre line (kept free of distractors by the
-layout), bring the head's face over the cap, press it 8 mm down and hold.
+layout), bring the head's face over the cap, press it 80 % of the travel down and hold.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from omnimanip_cli.sim.errors import IKError
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, quat_z
 from omnimanip_cli.sim.tasks import _insertion
+from omnimanip_cli.sim.tasks._button import build_button, contact_excludes, press_depth
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
 from omnimanip_cli.sim.transforms import pose, rot_z
 
@@ -35,20 +36,16 @@ if TYPE_CHECKING:
     from omnimanip_cli.sim.ground_truth import GroundTruth
     from omnimanip_cli.sim.state import SimState
 
-PRESS_JOINT = "button/cap/press"
-PRESS_TRAVEL = 0.010
-PRESS_THRESHOLD = 0.005  # metres of travel that count as pressed
-PRESS_DEPTH = 0.008  # how far the oracle pushes the cap (2 mm short of bottoming out)
-SPRING_STIFFNESS = 120.0  # N/m
-SPRING_PRELOAD = 0.002  # springref above the rest position: the cap sits up against its stop
+PRESS_JOINT = "button/cap/press"  # depression in metres, 0 = up (see _button.py)
+PRESS_DEPTH_FRACTION = 0.8  # how far the oracle pushes the cap: past the 60 % threshold, short of the stop
 GRASP_FROM_HEAD = 0.035
-CAP_EXCLUDE = '<exclude body1="button" body2="button/cap"/>'
 
 
 def hammer(name: str, scale: float, handle_rgba: tuple[float, ...], head_rgba: tuple[float, ...]) -> tuple[Body, dict]:
     """A hammer lying flat, head on +x; origin at the bottom centre of its length."""
     handle_len, handle_w, handle_h = 0.17 * scale, 0.022, 0.016
-    head_len, head_w, head_h = 0.045 * scale, 0.09 * scale, 0.030
+    # the head is longer than the cap is wide, so only the head can reach the cap
+    head_len, head_w, head_h = 0.06 * scale, 0.09 * scale, 0.030
     total = handle_len + head_len
     x_back = -total / 2.0
     x_head = x_back + handle_len  # the head's back face
@@ -57,7 +54,7 @@ def hammer(name: str, scale: float, handle_rgba: tuple[float, ...], head_rgba: t
              (x_back + handle_len / 2.0, 0, handle_h / 2.0), rgba=handle_rgba, density=700.0)
     head_x = x_head + head_len / 2.0
     body.box("head", (head_len / 2.0, head_w / 2.0, head_h / 2.0), (head_x, 0, head_h / 2.0),
-             rgba=head_rgba, density=2000.0)
+             rgba=head_rgba, density=1500.0)
     body.site("head", (head_x, 0, head_h / 2.0))
     body.site("face", (head_x, 0, 0))
     body.site("handle", (x_head - GRASP_FROM_HEAD, 0, handle_h / 2.0))
@@ -65,24 +62,6 @@ def hammer(name: str, scale: float, handle_rgba: tuple[float, ...], head_rgba: t
     dims = {"length": total, "handle_length": handle_len, "handle_width": handle_w, "handle_height": handle_h,
             "head_length": head_len, "head_width": head_w, "head_height": head_h}
     return body, dims
-
-
-def button(name: str, scale: float, cap_rgba: tuple[float, ...]) -> tuple[Body, dict]:
-    """A fixed base disc with a spring-loaded cap on a vertical slide joint."""
-    base_r, base_h = 0.04 * scale, 0.02
-    cap_r, cap_h = 0.015 * scale, 0.015  # narrower than the head, so only the head reaches it
-    body = Body(name)  # fixed to the table: no free joint
-    body.cylinder("base", base_r, base_h / 2.0, (0, 0, base_h / 2.0), rgba=COLORS["dark"], density=2000.0)
-    body.site("top", (0, 0, base_h))
-    cap = body.child("cap", pos=(0, 0, base_h))
-    cap.joint("press", "slide", (0, 0, 1), (-PRESS_TRAVEL, 0.0), damping=2.0, stiffness=SPRING_STIFFNESS,
-              springref=SPRING_PRELOAD)
-    # the cap sinks into the base when pressed; MuJoCo does not filter parent-child contacts of a
-    # body welded to the world, so the task excludes base-cap contacts (CAP_EXCLUDE)
-    cap.cylinder("cap", cap_r, cap_h / 2.0, (0, 0, cap_h / 2.0), rgba=cap_rgba, density=500.0)
-    cap.site("top", (0, 0, cap_h))
-    return body, {"base_radius": base_r, "base_height": base_h, "cap_radius": cap_r, "cap_height": cap_h,
-                  "travel": PRESS_TRAVEL, "threshold": PRESS_THRESHOLD}
 
 
 def handle_side(button_y: float) -> float:
@@ -103,7 +82,7 @@ class HammerButton(Task):
         layout = Layout(rng)
         hammer_scale, button_scale = sample_scale(rng), sample_scale(rng)
         cap_color = str(rng.choice(["red", "green", "yellow", "blue"]))
-        button_body, button_dims = button("button", button_scale, COLORS[cap_color])
+        button_body, button_dims = build_button("button", button_scale, COLORS[cap_color])
         b_spot = layout.place(button_dims["base_radius"] + 0.01)
         button_body.pos, button_body.quat = (b_spot.x, b_spot.y, 0.0), quat_z(b_spot.yaw)
         # keep clear where the handle will lie while the head presses: towards the table's centre line
@@ -116,8 +95,8 @@ class HammerButton(Task):
         objects = [
             SceneObject("hammer", "task", "hammer", hammer_body, (d["length"], d["head_width"], d["head_height"]),
                         "none"),
-            SceneObject("button", "task", "button", button_body, (2 * button_dims["base_radius"],) * 2
-                        + (button_dims["base_height"] + button_dims["cap_height"],), "z"),
+            SceneObject("button", "task", "button", button_body,
+                        (2 * button_dims["base_radius"],) * 2 + (button_dims["height"],), "z"),
             *distractors,
         ]
         params: dict[str, Any] = {
@@ -126,12 +105,13 @@ class HammerButton(Task):
                        **button_dims},
             "distractors": distractor_params,
         }
-        return TaskScene(objects=objects, params=params, extra_xml={"contact": CAP_EXCLUDE})
+        return TaskScene(objects=objects, params=params, extra_xml={"contact": contact_excludes("button")})
 
     def diagnostics(self, state: SimState, scene: TaskScene) -> dict[str, Any]:
         head = state.geoms_named("hammer/head")
         return {
-            "press_depth": -state.joint_value(PRESS_JOINT),
+            "press_depth": press_depth(state, "button"),
+            "threshold": scene.params["button"]["threshold"],
             "head_on_cap": state.touching(head, state.object_geoms("button/cap")),
             "hammer_held": state.is_grasped("hammer"),
             "robot_touches_button": state.robot_touching("button"),
@@ -139,7 +119,7 @@ class HammerButton(Task):
 
     def success(self, state: SimState, scene: TaskScene) -> bool:
         d = self.diagnostics(state, scene)
-        return bool(d["press_depth"] >= PRESS_THRESHOLD and d["head_on_cap"] and d["hammer_held"]
+        return bool(d["press_depth"] >= d["threshold"] and d["head_on_cap"] and d["hammer_held"]
                     and not d["robot_touches_button"])
 
     def oracle(self, env: SimEnvironment, gt: GroundTruth) -> None:
@@ -163,6 +143,7 @@ class HammerButton(Task):
         turn = float(head_yaw - np.arctan2(T_h[1, 0], T_h[0, 0]))
         turn = (turn + np.pi) % (2 * np.pi) - np.pi
         R_now = env.target_pose[:3, :3]
+        press = PRESS_DEPTH_FRACTION * gt.params["button"]["travel"]
 
         def tcp_for(face_goal: np.ndarray, R: np.ndarray) -> np.ndarray:
             return pose(R, face_goal - R @ face_in_tcp)
@@ -171,7 +152,7 @@ class HammerButton(Task):
         above[2] = float(gt.part_position("hammer", "face")[2])  # carried at the lift height
         for t in (turn, turn - np.sign(turn) * 2 * np.pi):
             R = rot_z(t) @ R_now
-            plan = [tcp_for(above, R), tcp_for(cap + [0.0, 0.0, 0.03], R), tcp_for(cap - [0.0, 0.0, PRESS_DEPTH], R)]
+            plan = [tcp_for(above, R), tcp_for(cap + [0.0, 0.0, 0.03], R), tcp_for(cap - [0.0, 0.0, press], R)]
             if _insertion.path_reachable(env, plan):
                 break
         else:

@@ -4,7 +4,7 @@ import pytest
 from omnimanip_cli.sim import scripted
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.tasks import get_task
-from omnimanip_cli.sim.tasks.hammer_button import PRESS_JOINT, PRESS_THRESHOLD, handle_side
+from omnimanip_cli.sim.tasks.hammer_button import PRESS_JOINT, handle_side
 from omnimanip_cli.sim.transforms import pose, rot_z
 
 SEED = 2
@@ -21,7 +21,7 @@ def _hammer_on_button(env: SimEnvironment, depth: float, slide: float = 0.0, hel
     """Cap pressed ``depth`` down, the hammer's face on it (shifted ``slide`` towards the handle end),
     the handle lying along y towards the table's centre; the fingers closed on the handle if ``held``."""
     state = env.state
-    state.set_joint_value(PRESS_JOINT, -depth)
+    state.set_joint_value(PRESS_JOINT, depth)
     state.forward()
     cap = state.part_position("button", "cap/top").copy()
     head_yaw = float(np.arctan2(-handle_side(float(cap[1])), 0.0))
@@ -57,21 +57,21 @@ def test_held_hammer_pressing_button_passes(env: SimEnvironment) -> None:
     _hammer_on_button(env, depth=0.008)
     env.step(0.3)  # the arm holds the hammer down against the spring
     d = env.diagnostics()
-    assert d["press_depth"] >= PRESS_THRESHOLD, d
+    assert d["press_depth"] >= d["threshold"], d
     assert env.success(), d
 
 
 def test_shallow_press_fails(env: SimEnvironment) -> None:
-    _hammer_on_button(env, depth=0.003)
+    _hammer_on_button(env, depth=0.004)
     d = env.diagnostics()
-    assert d["hammer_held"] and d["head_on_cap"] and d["press_depth"] < PRESS_THRESHOLD, d
+    assert d["hammer_held"] and d["head_on_cap"] and d["press_depth"] < d["threshold"], d
     assert not env.success()
 
 
 def test_released_hammer_on_pressed_button_fails(env: SimEnvironment) -> None:
     _hammer_on_button(env, depth=0.008, held=False)
     d = env.diagnostics()
-    assert d["head_on_cap"] and d["press_depth"] >= PRESS_THRESHOLD and not d["hammer_held"], d
+    assert d["head_on_cap"] and d["press_depth"] >= d["threshold"] and not d["hammer_held"], d
     assert not env.success()
 
 
@@ -81,7 +81,7 @@ def test_pressed_by_handle_not_head_fails(env: SimEnvironment) -> None:
     # the handle over the cap instead of the head (the handle's bottom is flush with the face)
     _hammer_on_button(env, depth=0.008, slide=head_length / 2.0 + cap_radius + 0.004)
     d = env.diagnostics()
-    assert not d["head_on_cap"] and d["press_depth"] >= PRESS_THRESHOLD and d["hammer_held"], d
+    assert not d["head_on_cap"] and d["press_depth"] >= d["threshold"] and d["hammer_held"], d
     state = env.state
     assert state.touching(state.geoms_named("hammer/handle"), state.object_geoms("button/cap"))
     assert not env.success()
