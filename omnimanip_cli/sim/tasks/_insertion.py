@@ -1,13 +1,14 @@
 """Shared pieces of the insertion tasks (insert_pen, insert_flower): geometry tests and the oracle motion.
 
 A long object (pen, flower stem) lies on the table. The oracle grasps it top-down with the fingers
-closing across its axis, lifts it, turns the hand 90 degrees about the finger axis so the object
-hangs vertically (the approach axis ends horizontal), carries it above the container, lowers its
+closing across its axis, lifts it level above every object, carries it over the container, turns the hand 90 degrees
+about the finger axis so the object hangs vertically (the approach axis ends horizontal), lowers its
 lower end to just above the container floor and lets go. Every target is recomputed from the
 object's actual pose in the hand, so slip in the grasp does not accumulate.
 
-Candidates for the sim core: ``point_in_open_cylinder`` (container membership of a point) and
-``hang_vertical`` / ``lower_into`` (re-orienting a held long object and inserting it).
+Candidates for the sim core: ``close_gradually`` (a ramped gripper close: a step command tunnels
+the pads through thin objects), ``path_reachable`` (IK check of a planned path before moving),
+``point_in_open_cylinder`` (container membership of a point), ``hang_vertical`` / ``lower_into``.
 """
 
 from __future__ import annotations
@@ -26,9 +27,9 @@ if TYPE_CHECKING:
     from omnimanip_cli.sim.ground_truth import GroundTruth
     from omnimanip_cli.sim.state import SimState
 
+PAD_HALF_HEIGHT = 0.011  # finger pads are 22 mm tall along the approach axis (robot.py)
 # Horizontal approach azimuths (world, degrees) tried in this order after turning the object
 # vertical; sideways approaches reach the whole workspace at the carry heights (measured with TcpIK).
-PAD_HALF_HEIGHT = 0.011  # finger pads are 22 mm tall along the approach axis (robot.py)
 APPROACH_AZIMUTHS_DEG = (90.0, -90.0, 60.0, -60.0, 120.0, -120.0, 30.0, -30.0, 0.0, 180.0)
 
 
