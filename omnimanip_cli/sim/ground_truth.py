@@ -137,6 +137,8 @@ class GroundTruth:
             "version": 1,
             "task": self.task.id,
             "instruction": self.task.instruction,
+            "expected_stages": [{"action": a, "active": act, "passive": pas}
+                                for a, act, pas in self.task.expected_stages],
             "objects": objects,
             "mask_labels": {str(k): v for k, v in self.labels().items()},
             "robot": {

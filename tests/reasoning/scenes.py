@@ -93,7 +93,7 @@ def task_scenes() -> dict[str, tuple[str, InstancesArtifact, list[tuple], dict[s
         "close the drawer",
         scene(instance(1, cabinet, "brown", False, p[1]), distractor(2, "block", "green", p[0]),
               distractor(3, "can", "blue", p[2])),
-        [("grasp", None, "drawer", "handle"), ("push", None, "drawer", "handle")],
+        [("push", None, "drawer", "handle")],
         {"drawer": 1})
     out["hammer_button"] = (
         "hammer the button",
@@ -113,7 +113,7 @@ def task_scenes() -> dict[str, tuple[str, InstancesArtifact, list[tuple], dict[s
     out["close_laptop"] = (
         "close the lid of the laptop",
         scene(distractor(1, "can", "green", p[0]), instance(2, (0.32, 0.24, 0.22), "grey", False, p[1])),
-        [("grasp", None, "laptop", "lid"), ("push", None, "laptop", "lid")],
+        [("push", None, "laptop", "lid")],
         {"laptop": 2})
     out["open_jar"] = (
         "open the jar",

@@ -66,11 +66,10 @@ tasks:
     patterns: ["close {part} of {object}", "shut {part} of {object}", "push in {object}", "push {object} closed",
                "close {object}", "shut {object}"]
     by_articulation:
+      # closing pushes the part home; no grasp needed (as the simulated oracles do it)
       prismatic:
-        - {action: grasp, active: null, passive: $object, part: $grasp_part}
         - {action: push, active: null, passive: $object, part: $grasp_part}
       hinge:
-        - {action: grasp, active: null, passive: $object, part: $grasp_part}
         - {action: push, active: null, passive: $object, part: $grasp_part}
       screw:
         - {action: grasp, active: null, passive: $object, part: $grasp_part}

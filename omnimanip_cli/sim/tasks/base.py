@@ -85,6 +85,9 @@ class Task(abc.ABC):
 
     id: ClassVar[str]
     instruction: ClassVar[str]
+    # The task's decomposition as (action, active object, passive object) per stage, with scene object
+    # names; None as active = the gripper itself. Ground truth for benchmarks of a planner's choices.
+    expected_stages: ClassVar[tuple[tuple[str, str | None, str | None], ...]] = ()
 
     @abc.abstractmethod
     def build(self, rng: np.random.Generator) -> TaskScene:
@@ -108,8 +111,8 @@ _REGISTRY: dict[str, type[Task]] = {}
 
 def register_task(cls: type[Task]) -> type[Task]:
     """Class decorator adding a task to the registry under ``cls.id``."""
-    if not getattr(cls, "id", None) or not getattr(cls, "instruction", None):
-        raise TypeError(f"{cls.__name__}: a task needs class attributes 'id' and 'instruction'")
+    if not getattr(cls, "id", None) or not getattr(cls, "instruction", None) or not cls.expected_stages:
+        raise TypeError(f"{cls.__name__}: a task needs class attributes 'id', 'instruction' and 'expected_stages'")
     other = _REGISTRY.get(cls.id)
     if other is not None and other.__qualname__ != cls.__qualname__:
         raise TypeError(f"task id {cls.id!r} registered twice ({other.__name__} and {cls.__name__})")

@@ -36,7 +36,7 @@ class OpenDrawer(Task):
     id = "open_drawer"
     instruction = "open the drawer"
     expected_stages: ClassVar[tuple[tuple[str, str | None, str | None], ...]] = (
-        ("grasp", None, "cabinet"), ("pull", "cabinet", None),
+        ("grasp", None, "cabinet"), ("pull", None, "cabinet"),
     )
 
     def build(self, rng: np.random.Generator) -> TaskScene:

@@ -68,7 +68,7 @@ class OpenJar(Task):
     id = "open_jar"
     instruction = "open the jar"
     expected_stages: ClassVar[tuple[tuple[str, str | None, str | None], ...]] = (
-        ("grasp", None, "jar"), ("twist", "jar", None),
+        ("grasp", None, "jar"), ("rotate", None, "jar"),
     )
 
     def build(self, rng: np.random.Generator) -> TaskScene:

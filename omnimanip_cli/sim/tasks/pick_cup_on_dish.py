@@ -29,6 +29,7 @@ LIFT_ABOVE_DISH = 0.10
 class PickCupOnDish(Task):
     id = "pick_cup_on_dish"
     instruction = "pick up the cup on the dish"
+    expected_stages = (("grasp", None, "cup"), ("lift", "cup", "dish"))
 
     def build(self, rng: np.random.Generator) -> TaskScene:
         layout = Layout(rng)

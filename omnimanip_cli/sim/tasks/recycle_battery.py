@@ -60,6 +60,7 @@ def recycling_bin(name: str, scale: float) -> tuple[Body, dict[str, float]]:
 class RecycleBattery(Task):
     id = "recycle_battery"
     instruction = "recycle the battery"
+    expected_stages = (("grasp", None, "battery"), ("place", "battery", "bin"))
 
     def build(self, rng: np.random.Generator) -> TaskScene:
         layout = Layout(rng)

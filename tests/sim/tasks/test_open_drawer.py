@@ -24,7 +24,7 @@ def _set_open_fraction(env: SimEnvironment, fraction: float) -> None:
 def test_registered_with_instruction_and_stages() -> None:
     task = get_task(TASK)
     assert task.instruction == "open the drawer"
-    assert task.expected_stages == (("grasp", None, "cabinet"), ("pull", "cabinet", None))
+    assert task.expected_stages == (("grasp", None, "cabinet"), ("pull", None, "cabinet"))
 
 
 def test_closed_drawer_fails(env: SimEnvironment) -> None:

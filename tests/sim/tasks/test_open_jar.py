@@ -23,7 +23,7 @@ def _turn_lid(env: SimEnvironment, degrees: float) -> None:
 def test_registered_with_instruction_and_stages() -> None:
     task = get_task("open_jar")
     assert task.instruction == "open the jar"
-    assert task.expected_stages == (("grasp", None, "jar"), ("twist", "jar", None))
+    assert task.expected_stages == (("grasp", None, "jar"), ("rotate", None, "jar"))
 
 
 def test_jar_is_fixed_and_has_its_parts(env: SimEnvironment) -> None:
