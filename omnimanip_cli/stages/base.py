@@ -7,9 +7,10 @@ the runner swaps into place only on success) and ``log`` (log its artifacts to r
 from __future__ import annotations
 
 import abc
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, ClassVar
+from typing import ClassVar
 
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.config import RunConfig
