@@ -13,6 +13,7 @@ eval_app = typer.Typer(no_args_is_help=True, help="Measure the stages against si
 
 _COLUMNS = [("mask_iou", "mask IoU", "{:.3f}"), ("chamfer_cm", "Chamfer cm", "{:.2f}"),
             ("up_err_deg", "up err deg", "{:.1f}"), ("axis_err_deg", "axis err deg", "{:.1f}"),
+            ("x_dir_err_deg", "+x err deg", "{:.1f}"),
             ("center_err_cm", "centre err cm", "{:.2f}"), ("seconds", "s / capture", "{:.2f}"),
             ("plan_accuracy", "plan acc", "{:.2f}")]
 

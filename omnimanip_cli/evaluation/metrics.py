@@ -42,11 +42,13 @@ def angle_deg(u: np.ndarray, v: np.ndarray) -> float:
     return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
 
 
-def axis_error_deg(x_pred: np.ndarray, x_true: np.ndarray, up: np.ndarray, symmetry: str) -> float:
+def axis_error_deg(x_pred: np.ndarray, x_true: np.ndarray, up: np.ndarray, symmetry: str,
+                   directed: bool = False) -> float:
     """Angle between the in-plane x axes modulo the ground-truth symmetry.
 
     ``symmetry`` uses the simulator's words: 'z' (any turn about up: x is undefined, error 0),
-    'zN' (N-fold: modulo 360/N degrees), anything else: the full angle.
+    'zN' (N-fold: modulo 360/N degrees), anything else: the full angle. Undirected (the default)
+    compares the axes as lines (0..90 deg); ``directed`` also counts a flipped +x (0..180 deg).
     """
     up = np.asarray(up, float) / np.linalg.norm(up)
 
@@ -61,7 +63,7 @@ def axis_error_deg(x_pred: np.ndarray, x_true: np.ndarray, up: np.ndarray, symme
         period = 360.0 / int(symmetry[1:])
         a = a % period
         a = min(a, period - a)
-    return a
+    return a if directed else min(a, 180.0 - a)
 
 
 def obb_center(T_world_canon: np.ndarray, vertices_world: np.ndarray) -> np.ndarray:

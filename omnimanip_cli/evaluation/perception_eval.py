@@ -2,7 +2,8 @@
 
 Per capture (task, seed) the record holds the mean over the task's ground-truth task objects of
 mask IoU (instances matched by overlap), Chamfer distance (cm), up-axis and principal-axis error
-(deg, the latter modulo the object's symmetry), oriented-box centre error (cm), the seconds the
+(deg, modulo the object's symmetry; ``axis_err_deg`` compares the axes as lines, ``x_dir_err_deg``
+also counts a flipped +x), oriented-box centre error (cm), the seconds the
 three stages took, and whether task_plan.json names the right objects in the right stages.
 """
 
@@ -28,7 +29,7 @@ from omnimanip_cli.evaluation.metrics import (angle_deg, axis_error_deg, best_in
 from omnimanip_cli.perception.oracle import read_ground_truth, sim_masks
 
 PERCEPTION_STAGES = ("segment", "mesh", "canonicalize")
-METRICS = ("mask_iou", "chamfer_cm", "up_err_deg", "axis_err_deg", "center_err_cm", "seconds")
+METRICS = ("mask_iou", "chamfer_cm", "up_err_deg", "axis_err_deg", "x_dir_err_deg", "center_err_cm", "seconds")
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -124,8 +125,10 @@ def score_run(run_root: Path, task: str) -> dict[str, Any]:
             T = np.asarray(pose.T_world_canon, float)
             T_gt = np.asarray(obj["canonical_frame"]["T_world_canonical"], float)
             per_object["up_err_deg"].append(angle_deg(T[:3, 2], T_gt[:3, 2]))
-            per_object["axis_err_deg"].append(axis_error_deg(T[:3, 0], T_gt[:3, 0], T_gt[:3, 2],
-                                                             str(obj["canonical_frame"].get("symmetry", "none"))))
+            symmetry = str(obj["canonical_frame"].get("symmetry", "none"))
+            per_object["axis_err_deg"].append(axis_error_deg(T[:3, 0], T_gt[:3, 0], T_gt[:3, 2], symmetry))
+            per_object["x_dir_err_deg"].append(axis_error_deg(T[:3, 0], T_gt[:3, 0], T_gt[:3, 2], symmetry,
+                                                              directed=True))
             if mesh is not None and gt_mesh is not None:
                 c_pred = obb_center(T, np.asarray(mesh.vertices))
                 c_true = obb_center(T_gt, np.asarray(gt_mesh.vertices))

@@ -24,6 +24,7 @@ from omnimanip_cli.perception.symmetry import fit_rotational
 
 Symmetry = Literal["rotational", "bilateral", "none"]
 ASYMMETRY_MIN = 0.12  # relative imbalance below which an axis counts as symmetric
+ELONGATED = 1.6  # long / short footprint side from which x is the long axis whatever the asymmetry
 
 
 @dataclass
@@ -92,8 +93,11 @@ def canonical_frame(vertices: np.ndarray, faces: np.ndarray, plane: Plane, *, sa
         for e in (e1, e2):
             u = local[:, :2] @ e
             scores.append(side_imbalance(u, 0.5 * (u.min() + u.max())))
-        k = int(np.argmax(np.abs(scores)))
-        if abs(scores[k]) >= ASYMMETRY_MIN:
+        long_extent, short_extent = (np.ptp(local[:, :2] @ e) for e in (e1, e2))
+        # an elongated object (pen, hammer, battery) keeps its long axis: across it, a few millimetres
+        # of reconstruction noise would read as asymmetry
+        k = 0 if long_extent >= ELONGATED * short_extent else int(np.argmax(np.abs(scores)))
+        if abs(scores[k]) >= ASYMMETRY_MIN or k == 0 and long_extent >= ELONGATED * short_extent:
             x2d = (e1, e2)[k] * np.sign(scores[k])
             imbalance = abs(scores[k])
         else:

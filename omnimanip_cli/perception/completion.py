@@ -16,10 +16,11 @@ import cv2
 import numpy as np
 
 from omnimanip_cli.environment.protocol import CameraFrame
-from omnimanip_cli.perception.pointcloud import project
+from omnimanip_cli.perception.pointcloud import project, voxel_downsample
 from omnimanip_cli.perception.symmetry import RotationalFit, fit_rotational
 
 Completion = Literal["rotational", "mirror", "none"]
+MIN_BODY_SHARE = 0.75
 
 
 @dataclass
@@ -76,14 +77,17 @@ def complete(local: np.ndarray, normals_local: np.ndarray | None, T_world_local:
              frames: Sequence[CameraFrame], *, tolerance: float, voxel: float, margin: float) -> CompletedCloud:
     """Observed points plus the symmetric copies that no camera contradicts."""
     fit = fit_rotational(local, normals_local)
-    if fit is not None and fit.spread <= tolerance:
-        body = local[body_mask(local, fit, tolerance)]
+    body_of = body_mask(local, fit, tolerance) if fit is not None else None
+    # a body of revolution explains most points; a handle or a spout is a small remainder
+    if fit is not None and fit.spread <= tolerance and body_of.mean() >= MIN_BODY_SHARE:
+        body = local[body_of]
         r_max = float(np.max(np.linalg.norm(body[:, :2] - fit.center, axis=1))) if len(body) else 0.0
         extra = _rotate_about(body, fit.center, voxel / max(r_max, voxel)) if len(body) else np.zeros((0, 3))
         kind: Completion = "rotational"
         axis = fit.center
     else:
         extra, kind, axis = mirror_copies(local), "mirror", None
+    extra = extra[voxel_downsample(extra, voxel / 2.0)]  # the sweep repeats points; the surface needs one a voxel
     world = extra @ T_world_local[:3, :3].T + T_world_local[:3, 3]
     keep = ~free_space_violations(world, frames, margin)
     extra = extra[keep]

@@ -20,7 +20,7 @@ class GeometricSegmentParams(_Section):
     max_height: float = Field(0.6, gt=0, description="points higher than this above the plane are ignored")
     mask_min_height: float = Field(0.002, ge=0, description="pixels this high above the plane may join a "
                                    "mask (the foot of an object below min_height)")
-    cluster_eps: float = Field(0.012, gt=0, description="clustering neighbourhood, m")
+    cluster_eps: float = Field(0.022, gt=0, description="clustering neighbourhood, m")
     min_points: int = Field(30, ge=1, description="clusters with fewer points are skipped and listed")
     max_extent: float = Field(0.6, gt=0, description="clusters larger than this (robot arm, background) are "
                               "skipped, m")
@@ -29,6 +29,8 @@ class GeometricSegmentParams(_Section):
     workspace_max: list[float] | None = Field([1.6, 1.0, 1.0], description="upper corner of that box")
     max_float_height: float = Field(0.03, gt=0, description="a cluster whose lowest point is higher than this "
                                     "above the plane does not stand on it (gripper, arm) and is skipped, m")
+    attach_distance: float = Field(0.05, ge=0, description="a floating cluster this close to an object joins it "
+                                   "(an open drawer seen apart from its cabinet), m")
     drop_cut_by_border: bool = Field(True, description="skip clusters cut by the image border in every camera "
                                      "that sees them (robot base, objects out of view)")
     split_stacked: bool = Field(True, description="split an object from the thin, wider, differently coloured "

@@ -90,6 +90,9 @@ def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
     """Indices of one representative point per occupied voxel (the first one), in input order."""
     if len(points) == 0:
         return np.zeros(0, np.int64)
-    keys = np.floor(points / voxel).astype(np.int64)
-    _, first = np.unique(keys, axis=0, return_index=True)
+    cells = np.floor(points / voxel).astype(np.int64)
+    cells -= cells.min(axis=0)
+    span = cells.max(axis=0) + 1
+    keys = (cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2]  # one integer per voxel: a 1-D unique
+    _, first = np.unique(keys, return_index=True)
     return np.sort(first)

@@ -15,7 +15,7 @@ from omnimanip_cli.perception.descriptors import view_oriented_normals
 from omnimanip_cli.perception.errors import TooSparseError
 from omnimanip_cli.perception.plane import Plane
 from omnimanip_cli.perception.pointcloud import voxel_downsample
-from omnimanip_cli.perception.surface import closed_surface
+from omnimanip_cli.perception.surface import closed_surface, surface_voxel
 
 
 @dataclass
@@ -40,7 +40,8 @@ def reconstruct(points: np.ndarray, viewpoints: np.ndarray, plane: Plane, frames
     cloud = complete(local, normals, T, frames, tolerance=params.symmetry_tolerance, voxel=params.voxel_size,
                      margin=params.free_space_margin)
     cloud_local = cloud.local[cloud.local[:, 2] > -params.voxel_size]  # nothing below the support plane
-    v_local, faces = closed_surface(cloud_local, params.voxel_size, params.smoothing)
+    voxel = surface_voxel(local, params.voxel_size)
+    v_local, faces = closed_surface(cloud_local, voxel, params.smoothing)
     if len(faces) == 0:
         raise TooSparseError("the surface reconstruction produced no triangles")
     vertices = v_local @ T[:3, :3].T + T[:3, 3]

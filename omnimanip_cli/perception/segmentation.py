@@ -104,6 +104,16 @@ def skip_reason(members: np.ndarray, heights: np.ndarray, camera_index: np.ndarr
     return None
 
 
+def nearest_cluster(points: np.ndarray, clusters: list[np.ndarray], within: float) -> int | None:
+    """Index of the cluster closest to ``points`` if closer than ``within``."""
+    best, best_d = None, within
+    for k, c in enumerate(clusters):
+        d = float(cKDTree(c).query(points, distance_upper_bound=best_d)[0].min())
+        if d < best_d:
+            best, best_d = k, d
+    return best
+
+
 def _touches_border(pixels: np.ndarray, size: tuple[int, int], margin: int = 2) -> bool:
     h, w = size
     v, u = np.divmod(pixels, w)
@@ -130,6 +140,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     candidate = np.flatnonzero((h > params.min_height) & (h < params.max_height) & inside)
     skipped: list[str] = []
     kept: list[np.ndarray] = []
+    floating: list[np.ndarray] = []
     sizes = [(f.height, f.width) for f in frames]
     for cluster in euclidean_clusters(pts[candidate], params.cluster_eps):
         idx = candidate[cluster.indices]
@@ -139,12 +150,22 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
             parts = [idx[p] for p in split_stacked(pts[idx], fused.colors[ds][idx], h[idx], xy,
                                                    params.cluster_eps, params.min_points)]
         for part in parts:
+            if len(part) >= params.min_points and float(h[part].min()) > params.max_float_height:
+                floating.append(part)
+                continue
             reason = skip_reason(pts[part], h[part], fused.camera_index[ds][part], fused.pixels[ds][part],
                                  sizes, params)
             if reason:
                 skipped.append(reason)
             else:
                 kept.append(pts[part])
+    for part in floating:  # an open drawer or a lid seen apart from its body joins it; a gripper does not
+        host = nearest_cluster(pts[part], kept, params.attach_distance)
+        if host is not None:
+            kept[host] = np.concatenate([kept[host], pts[part]])
+        else:
+            skipped.append(skip_reason(pts[part], h[part], fused.camera_index[ds][part], fused.pixels[ds][part],
+                                       sizes, params) or f"floating cluster of {len(part)} points")
     if not kept:
         raise NothingOnPlaneError(
             f"nothing stands on the support plane (plane with {plane.inliers} points; "

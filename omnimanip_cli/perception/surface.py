@@ -12,6 +12,7 @@ import numpy as np
 from scipy import ndimage
 
 PAD = 3
+ISO_LEVEL = 0.35  # below 0.5: a one-voxel sheet smoothed by sigma 0.8 peaks near 0.45 and must survive
 
 
 def occupancy(local: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
@@ -25,7 +26,11 @@ def occupancy(local: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def solidify(grid: np.ndarray, lo: np.ndarray, voxel: float, base_height: float = 0.01) -> np.ndarray:
-    """Closing, a bottom cap from the footprint of the lowest ``base_height``, then hole filling."""
+    """Dilation, a bottom cap from the footprint of the lowest ``base_height``, hole filling.
+
+    A shape that closes (a box seen from three sides and mirrored) is filled; the erosion undoes the
+    dilation, leaving walls seen from one side one voxel thick (the iso-level keeps those).
+    """
     ball = ndimage.generate_binary_structure(3, 1)
     g = ndimage.binary_dilation(grid, ball)
     z0 = int(np.clip(np.floor(-lo[2] / voxel), 0, g.shape[2] - 1))  # index of the support plane (local z = 0)
@@ -35,9 +40,19 @@ def solidify(grid: np.ndarray, lo: np.ndarray, voxel: float, base_height: float 
         stop = start + max(1, int(round(base_height / voxel)))
         footprint = ndimage.binary_fill_holes(g[:, :, start:stop].any(axis=2))
         g[:, :, start:start + 2] |= footprint[:, :, None]
-    g = ndimage.binary_fill_holes(g)
-    g = ndimage.binary_erosion(g, ball, border_value=0)
-    return g | grid
+    filled = ndimage.binary_fill_holes(g)
+    return ndimage.binary_erosion(filled, ball, border_value=0) | grid
+
+
+def surface_voxel(local: np.ndarray, voxel: float, max_cells: int = 100) -> float:
+    """The voxel size for a cloud: at least ``voxel``, coarse enough that neighbouring samples touch
+    (1.2 x the median spacing) and that the grid stays under ``max_cells`` along its longest side."""
+    from scipy.spatial import cKDTree
+
+    sub = local[:: max(1, len(local) // 3000)]
+    spacing = float(np.median(cKDTree(local).query(sub, k=2)[0][:, 1])) if len(local) > 1 else voxel
+    extent = float(np.max(np.ptp(local, axis=0))) if len(local) else 0.0
+    return max(voxel, 1.2 * spacing, extent / max_cells)
 
 
 def closed_surface(local: np.ndarray, voxel: float, smoothing: float = 0.8) -> tuple[np.ndarray, np.ndarray]:
@@ -50,7 +65,7 @@ def closed_surface(local: np.ndarray, voxel: float, smoothing: float = 0.8) -> t
         solid = ndimage.gaussian_filter(solid, smoothing)
     # open3d indexes the volume [z, y, x] and puts the voxel centre [k, j, i] at (i, j, k)
     mesh = o3d.t.geometry.TriangleMesh.create_isosurfaces(o3d.core.Tensor(np.ascontiguousarray(solid.transpose(2, 1, 0))),
-                                                          [0.5])
+                                                          [ISO_LEVEL])
     v = mesh.vertex.positions.numpy().astype(np.float64)
     f = mesh.triangle.indices.numpy().astype(np.int64)
     return (v + 0.5) * voxel + lo, f

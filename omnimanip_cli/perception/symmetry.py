@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 ANGLE_BINS = 36
 
@@ -19,7 +18,7 @@ ANGLE_BINS = 36
 @dataclass
 class RotationalFit:
     center: np.ndarray  # (2,) axis position in the local xy plane
-    spread: float  # median over slices of IQR / median of the outer radius per direction
+    spread: float  # 75th percentile over slices of IQR / median of the outer radius per direction
     slice_edges: np.ndarray  # (S + 1,) heights
     slice_radius: np.ndarray  # (S,) outer radius per slice (nan where unseen)
 
@@ -28,14 +27,26 @@ class RotationalFit:
         return self.slice_radius[idx]
 
 
-def _circle(xy: np.ndarray, start: np.ndarray) -> np.ndarray:
-    """Centre of the circle through ``xy`` (geometric least squares, soft-L1 against outliers)."""
-    def residual(p: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(xy - p[:2], axis=1) - p[2]
+def _circle(xy: np.ndarray, start: np.ndarray, f_scale: float = 0.002, iterations: int = 10) -> np.ndarray:
+    """Centre of the circle through ``xy``: geometric least squares by reweighted Gauss-Newton.
 
-    r0 = float(np.median(np.linalg.norm(xy - start, axis=1)))
-    sol = least_squares(residual, np.array([start[0], start[1], r0]), loss="soft_l1", f_scale=0.002)
-    return sol.x[:2]
+    Soft-L1 weights (scale ``f_scale``) keep a handle's points from pulling the centre; the solve is
+    a 3x3 system per iteration, cheap enough to run per slice.
+    """
+    c = np.asarray(start, float).copy()
+    r = float(np.median(np.linalg.norm(xy - c, axis=1)))
+    for _ in range(iterations):
+        d = np.maximum(np.linalg.norm(xy - c, axis=1), 1e-9)
+        res = d - r
+        w = 1.0 / np.sqrt(1.0 + (res / f_scale) ** 2)
+        J = np.column_stack([-(xy - c) / d[:, None], -np.ones(len(xy))])
+        JW = J * w[:, None]
+        step = np.linalg.lstsq(JW.T @ J + 1e-12 * np.eye(3), -JW.T @ res, rcond=None)[0]
+        c += step[:2]
+        r += step[2]
+        if np.linalg.norm(step) < 1e-6:
+            break
+    return c
 
 
 def _outer_points(xy: np.ndarray, center: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -104,4 +115,4 @@ def fit_rotational(local: np.ndarray, normals: np.ndarray | None = None, slice_h
     if not spreads:
         return None
     filled = np.where(np.isnan(radius), np.nanmedian(radius), radius)
-    return RotationalFit(center=center, spread=float(np.median(spreads)), slice_edges=edges, slice_radius=filled)
+    return RotationalFit(center=center, spread=float(np.percentile(spreads, 75)), slice_edges=edges, slice_radius=filled)

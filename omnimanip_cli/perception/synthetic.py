@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-from omnimanip_cli.environment.protocol import CameraFrame
+from omnimanip_cli.environment.protocol import CameraFrame, Observation
 
 
 def box(lx: float, ly: float, lz: float) -> trimesh.Trimesh:
@@ -157,3 +157,11 @@ def render_views(scene: SyntheticScene, width: int = 160, height: int = 120, ele
         frames.append(frame)
         labels[name] = lab
     return frames, labels
+
+
+def demo_observation(seed: int = 0, width: int = 160, height: int = 120,
+                     instruction: str = "pick up the cup") -> tuple[Observation, dict[str, np.ndarray], SyntheticScene]:
+    """An Observation of :func:`demo_scene` from two cameras, its label images and the scene."""
+    scene = demo_scene(seed)
+    frames, labels = render_views(scene, width, height)
+    return Observation(instruction=instruction, cameras={f.name: f for f in frames}), labels, scene

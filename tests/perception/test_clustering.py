@@ -1,0 +1,32 @@
+import numpy as np
+
+from omnimanip_cli.perception.clustering import euclidean_clusters, split_stacked
+from omnimanip_cli.perception.synthetic import box, cylinder
+
+
+def test_two_separate_blobs_are_two_clusters_largest_first():
+    rng = np.random.default_rng(0)
+    a = rng.normal(0, 0.003, (200, 3))
+    b = rng.normal(0, 0.003, (100, 3)) + [0.2, 0, 0]
+    clusters = euclidean_clusters(np.concatenate([a, b]), eps=0.02)
+    assert [len(c.indices) for c in clusters] == [200, 100]
+    assert clusters[1].indices.min() == 200
+
+
+def test_split_stacked_separates_a_cup_from_its_dish():
+    dish = np.asarray(box(0.16, 0.16, 0.015).sample(3000))
+    cup = np.asarray(cylinder(0.03, 0.08).sample(2000)) + [0, 0, 0.015]
+    pts = np.concatenate([dish, cup])
+    colors = np.concatenate([np.tile([0.1, 0.2, 0.8], (len(dish), 1)), np.tile([0.9, 0.8, 0.1], (len(cup), 1))])
+    parts = split_stacked(pts, colors, pts[:, 2], pts[:, :2], eps=0.012, min_points=30)
+    assert len(parts) == 2
+    upper, support = parts
+    assert np.all(upper >= len(dish)) and np.all(support < len(dish))
+
+
+def test_split_stacked_keeps_a_same_coloured_or_tall_stack():
+    base = np.asarray(cylinder(0.04, 0.03).sample(2000))
+    cap = np.asarray(cylinder(0.022, 0.014).sample(800)) + [0, 0, 0.03]
+    pts = np.concatenate([base, cap])
+    colors = np.concatenate([np.tile([0.5, 0.5, 0.5], (len(base), 1)), np.tile([0.9, 0.1, 0.1], (len(cap), 1))])
+    assert len(split_stacked(pts, colors, pts[:, 2], pts[:, :2], eps=0.012, min_points=30)) == 1

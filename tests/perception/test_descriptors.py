@@ -1,0 +1,30 @@
+import numpy as np
+import pytest
+
+from omnimanip_cli.perception.descriptors import color_name, robust_color
+
+from .conftest import gt_label_of
+
+
+@pytest.mark.parametrize("rgb,name", [((0.85, 0.12, 0.10), "red"), ((0.15, 0.35, 0.85), "blue"),
+                                      ((0.92, 0.92, 0.90), "white"), ((0.55, 0.55, 0.58), "grey"),
+                                      ((0.15, 0.65, 0.25), "green"), ((0.95, 0.80, 0.15), "yellow"),
+                                      ((0.10, 0.10, 0.12), "dark"), ((0.50, 0.32, 0.18), "brown")])
+def test_color_names(rgb, name):
+    assert color_name(np.array(rgb)) == name
+
+
+def test_robust_color_ignores_the_shaded_half():
+    colors = np.array([[0.8, 0.1, 0.1]] * 5 + [[0.2, 0.02, 0.02]] * 5)
+    assert np.allclose(robust_color(colors), [0.8, 0.1, 0.1])
+
+
+def test_shape_descriptors_of_the_demo_objects(segmentation, views, scene):
+    _, labels = views
+    by_name = {scene.objects[gt_label_of(segmentation, labels, i.id) - 1].name: i for i in segmentation.instances}
+    cup, block, can = by_name["cup"], by_name["block"], by_name["can"]
+    assert cup.shape.open_top and not block.shape.open_top and not can.shape.open_top
+    assert np.allclose(block.shape.extents, [0.06, 0.04, 0.05], atol=0.006)
+    assert np.allclose(can.shape.extents, [0.06, 0.06, 0.10], atol=0.006)
+    assert abs(can.shape.aspect - 0.10 / 0.06) < 0.15
+    assert (block.color_name, can.color_name) == ("red", "blue")
