@@ -12,6 +12,7 @@ import numpy as np
 from scipy import ndimage
 
 PAD = 3
+MAX_HIDDEN_FOOT = 0.03  # m: a gap this small between the plane and the lowest seen point is filled
 ISO_LEVEL = 0.35  # below 0.5: a one-voxel sheet smoothed by sigma 0.8 peaks near 0.45 and must survive
 
 
@@ -23,6 +24,18 @@ def occupancy(local: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
     grid = np.zeros(shape, bool)
     grid[idx[:, 0], idx[:, 1], idx[:, 2]] = True
     return grid, lo
+
+
+def convex_footprint(mask: np.ndarray) -> np.ndarray:
+    """The convex hull of a 2-D mask, filled (the outline of a box's foot seen from two sides closes)."""
+    import cv2
+
+    xs, ys = np.nonzero(mask)
+    out = np.zeros(mask.shape, np.uint8)
+    if len(xs) >= 3:
+        hull = cv2.convexHull(np.column_stack([ys, xs]).astype(np.int32))
+        cv2.fillConvexPoly(out, hull, 1)
+    return out.astype(bool) | mask
 
 
 def solidify(grid: np.ndarray, lo: np.ndarray, voxel: float, base_height: float = 0.01) -> np.ndarray:
@@ -38,8 +51,10 @@ def solidify(grid: np.ndarray, lo: np.ndarray, voxel: float, base_height: float 
     if len(occupied_z):
         start = max(z0, int(occupied_z[0]))
         stop = start + max(1, int(round(base_height / voxel)))
-        footprint = ndimage.binary_fill_holes(g[:, :, start:stop].any(axis=2))
-        g[:, :, start:start + 2] |= footprint[:, :, None]
+        footprint = convex_footprint(g[:, :, start:stop].any(axis=2))
+        # the object stands on the plane: its unseen foot (hidden by the table's grazing view) reaches down
+        floor = z0 if (start - z0) * voxel <= MAX_HIDDEN_FOOT else start
+        g[:, :, floor:start + 2] |= footprint[:, :, None]
     filled = ndimage.binary_fill_holes(g)
     return ndimage.binary_erosion(filled, ball, border_value=0) | grid
 

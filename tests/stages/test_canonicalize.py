@@ -1,0 +1,94 @@
+"""The canonicalize stage on a synthetic capture: frames, extents, canonical meshes, log."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from omnimanip_cli.artifacts.io import read_ply
+from omnimanip_cli.artifacts.models import PosesArtifact
+from omnimanip_cli.artifacts.rundir import RunDir
+from omnimanip_cli.artifacts.store import read_artifact
+from omnimanip_cli.config import RunConfig
+from omnimanip_cli.stages.base import NotBuiltError, StageContext
+from omnimanip_cli.stages.canonicalize import STAGE as CANON
+
+import shutil
+
+from omnimanip_cli.artifacts.models import MeshesArtifact
+from omnimanip_cli.artifacts.observation import write_observation
+from omnimanip_cli.perception.synthetic import demo_observation
+from omnimanip_cli.stages.mesh import STAGE as MESH
+from omnimanip_cli.stages.segment import STAGE as SEGMENT
+
+
+@pytest.fixture(scope="module")
+def segmented(tmp_path_factory: pytest.TempPathFactory) -> RunDir:
+    run = RunDir(tmp_path_factory.mktemp("canon") / "run")
+    obs, _, _ = demo_observation(1)
+    write_observation(run.root, obs)
+    try:
+        SEGMENT.run(StageContext(run=run, config=RunConfig(), out=run.stage_dir("segment")))
+    except NotBuiltError:  # no reasoner yet: instances and masks are written before it is asked
+        pass
+    return run
+
+
+def copy_run(run: RunDir, dest: Path) -> RunDir:
+    shutil.copytree(run.root, dest)
+    return RunDir(dest)
+
+
+def run_mesh(run: RunDir) -> MeshesArtifact:
+    out = run.stage_dir("mesh")
+    out.mkdir(exist_ok=True)
+    MESH.run(StageContext(run=run, config=RunConfig(), out=out))
+    return read_artifact(out / "meshes.json", MeshesArtifact)
+
+
+def run_canon(run: RunDir, config: RunConfig | None = None) -> PosesArtifact:
+    out = run.stage_dir("canonicalize")
+    out.mkdir(exist_ok=True)
+    CANON.run(StageContext(run=run, config=config or RunConfig(), out=out))
+    return read_artifact(out / "poses.json", PosesArtifact)
+
+
+def test_poses_are_upright_rigid_and_match_the_canonical_meshes(segmented: RunDir, tmp_path: Path) -> None:
+    run = copy_run(segmented, tmp_path / "run")
+    run_mesh(run)
+    poses = run_canon(run)
+    assert len(poses.objects) == 3
+    for pose in poses.objects:
+        T = np.asarray(pose.T_world_canon)
+        assert np.allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-6)
+        assert np.linalg.det(T[:3, :3]) > 0.99 and T[2, 2] > 0.999
+        v, _ = read_ply(run.root / pose.file)
+        assert np.allclose(np.ptp(v, axis=0), pose.extents, atol=0.01)
+        assert abs(v[:, 2].min()) < 0.01  # origin on the support plane
+    assert {p.symmetry for p in poses.objects} <= {"rotational", "bilateral", "none"}
+    assert "rotational" in {p.symmetry for p in poses.objects}  # the can
+
+
+def test_genpose_without_weights_is_a_clear_error(segmented: RunDir, tmp_path: Path) -> None:
+    run = copy_run(segmented, tmp_path / "run")
+    run_mesh(run)
+    with pytest.raises(NotBuiltError, match="genpose_weights_path"):
+        run_canon(run, RunConfig.model_validate({"canonicalize": {"backend": "genpose"}}))
+
+
+def test_log_draws_axes_and_meshes(segmented: RunDir, tmp_path: Path) -> None:
+    pytest.importorskip("rerun")
+    from omnimanip_cli.viz.recorder import Recorder, recording_entity_paths
+
+    run = copy_run(segmented, tmp_path / "run")
+    run_mesh(run)
+    run_canon(run)
+    rec = Recorder(tmp_path / "rec.rrd")
+    MESH.log(run, rec)
+    CANON.log(run, rec)
+    rec.close()
+    paths = recording_entity_paths(tmp_path / "rec.rrd")
+    assert any(p.startswith("/canonicalize/") and p.endswith("/axes") for p in paths)
+    assert any(p.startswith("/mesh/") for p in paths)
