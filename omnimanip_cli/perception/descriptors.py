@@ -103,4 +103,13 @@ def inward_facing_fraction(points: np.ndarray, viewpoints: np.ndarray, center: n
     if upper.sum() < 10:
         return 0.0
     cos = np.einsum("ij,ij->i", radial[upper], n_h[upper]) / rn[upper]
-    return float(np.mean(cos < -0.5))
+    inward = cos < -0.5
+    if inward.sum() < 5:
+        return 0.0
+    # a cavity's rim runs all round: the outer wall on the camera's side reaches up as high as the
+    # inner wall seen beyond it; a laptop's screen faces the axis above a low base edge
+    outward = cos > 0.5
+    hu = h[upper]
+    if not outward.any() or hu[outward].max() < 0.75 * hu[inward].max():
+        return 0.0
+    return float(np.mean(inward))
