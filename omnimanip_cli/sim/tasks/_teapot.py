@@ -131,8 +131,7 @@ def _add_spout(body: Body, d: TeapotDims, rgba: Vec) -> None:
         offset = -normal * SPOUT_BORE / 2.0 + np.array([0.0, sign * (SPOUT_BORE + PLATE) / 2.0, 0.0])
         plate(f"spout_{tag}", side_start, offset,
               ((d.spout_length - side_start) / 2.0, PLATE / 2.0, SPOUT_BORE / 2.0 + PLATE))
-    mouth_quat = quat_from_matrix(rot_y(np.pi + SPOUT_ANGLE))  # site x = pouring direction
-    body.site("spout", spout_mouth(d), mouth_quat)
+    body.site("spout", spout_mouth(d), quat)  # site x = the pouring direction
 
 
 def _add_shell(body: Body, d: TeapotDims, rgba: Vec) -> None:

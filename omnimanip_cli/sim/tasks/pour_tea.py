@@ -147,41 +147,40 @@ class PourTea(Task):
 
     # -- oracle -------------------------------------------------------------------------------
     def oracle(self, env: SimEnvironment, gt: GroundTruth) -> None:
-        T_pot = gt.object_pose("teapot")
-        handle = gt.part_position("teapot", "handle_grip")
-        pot_yaw = float(np.arctan2(T_pot[1, 0], T_pot[0, 0]))
-        # fingers close along the pot's y across the handle bar; the hand leans towards the pot
-        R_grasp = rot_z(pot_yaw) @ rot_y(GRASP_TILT) @ np.diag([1.0, -1.0, -1.0])
-        approach = R_grasp[:, 2]
-        grasp = pose(R_grasp, handle)
-        scripted.move_to(env, pose(R_grasp, handle - approach * 0.07 + [0.0, 0.0, 0.08]), gripper=scripted.OPEN)
-        scripted.move_to(env, pose(R_grasp, handle - approach * 0.07), speed=0.15)
-        scripted.move_to(env, grasp, speed=0.08)
-        scripted.set_gripper(env, scripted.CLOSED, 0.8)
-        scripted.lift(env, 0.10, speed=0.1)
-
-        side = 1.0 if np.dot(T_pot[:3, 0], [0.0, 1.0, 0.0]) >= 0 else -1.0  # handle towards +y or -y
+        side = self._grasp_handle(env, gt)
         T_pot = gt.object_pose("teapot")
         mouth_local = (np.linalg.inv(T_pot) @ np.append(gt.part_position("teapot", "spout"), 1.0))[:3]
         cup_rim = gt.part_position("cup", "rim")
         pot_path = self._pour_path(mouth_local, side, cup_rim)
-        T_start = _tcp_for(env, gt, pot_path[0])
-        T_above = T_start.copy()
+        # carry the upright pot above its start pose beside the cup, then lower it there
+        T_above = _tcp_for(env, gt, pot_path[0])
         T_above[2, 3] += 0.06
         scripted.move_to(env, T_above, speed=0.15, turn_speed=0.8)
         scripted.move_to(env, _tcp_for(env, gt, pot_path[0]), speed=0.1)
-        for T in pot_path[1:]:
-            env.command(_tcp_for(env, gt, T), scripted.CLOSED)
-            env.step(scripted.WAYPOINT_SECONDS)
+        _follow(env, gt, pot_path[1:])
         # the pot turns a little in the hand under its load: put the mouth back above the cup
         mouth_goal = cup_rim + np.array([0.0, side * MOUTH_BACK, MOUTH_ABOVE_RIM])
         for _ in range(2):
             error = gt.part_position("teapot", "spout") - mouth_goal
             scripted.move_by(env, -error, speed=0.05, settle=0.1)
         scripted.wait(env, HOLD_SECONDS)
-        for T in pot_path[::-3]:
-            env.command(_tcp_for(env, gt, T), scripted.CLOSED)
-            env.step(scripted.WAYPOINT_SECONDS)
+        _follow(env, gt, pot_path[::-3])  # tilt back, three times faster
+
+    @staticmethod
+    def _grasp_handle(env: SimEnvironment, gt: GroundTruth) -> float:
+        """Grasp the handle from outside and lift the pot; returns +1 (handle towards +y) or -1."""
+        T_pot = gt.object_pose("teapot")
+        grip = gt.part_position("teapot", "handle_grip")
+        pot_yaw = float(np.arctan2(T_pot[1, 0], T_pot[0, 0]))
+        # fingers close along the pot's y across the handle bar; the hand leans towards the pot
+        R_grasp = rot_z(pot_yaw) @ rot_y(GRASP_TILT) @ np.diag([1.0, -1.0, -1.0])
+        back_off = grip - R_grasp[:, 2] * 0.07
+        scripted.move_to(env, pose(R_grasp, back_off + [0.0, 0.0, 0.08]), gripper=scripted.OPEN)
+        scripted.move_to(env, pose(R_grasp, back_off), speed=0.15)
+        scripted.move_to(env, pose(R_grasp, grip), speed=0.08)
+        scripted.set_gripper(env, scripted.CLOSED, 0.8)
+        scripted.lift(env, 0.10, speed=0.1)
+        return 1.0 if T_pot[1, 0] >= 0.0 else -1.0
 
     @staticmethod
     def _pour_path(mouth_local: np.ndarray, side: float, cup_rim: np.ndarray) -> list[np.ndarray]:
@@ -210,6 +209,13 @@ def _mouth_height(angle: float, mouth_z_in_pot: float) -> float:
     lo, hi = np.radians(DESCENT_DEG[0]), np.radians(DESCENT_DEG[1])
     descent = float(np.clip((angle - lo) / (hi - lo), 0.0, 1.0))
     return start + descent * (MOUTH_ABOVE_RIM - start)
+
+
+def _follow(env: SimEnvironment, gt: GroundTruth, pot_path: list[np.ndarray]) -> None:
+    """Hold the pot along ``pot_path``, one waypoint every 20 ms."""
+    for T_pot in pot_path:
+        env.command(_tcp_for(env, gt, T_pot), scripted.CLOSED)
+        env.step(scripted.WAYPOINT_SECONDS)
 
 
 def _tcp_for(env: SimEnvironment, gt: GroundTruth, T_pot_goal: np.ndarray) -> np.ndarray:
