@@ -11,6 +11,13 @@ from omnimanip_cli.artifacts.io import write_json_atomic
 
 eval_app = typer.Typer(no_args_is_help=True, help="Measure the stages against simulator ground truth.")
 
+
+
+@eval_app.callback()
+def _group() -> None:
+    """Measure the stages against simulator ground truth."""  # keeps `eval perception` a subcommand
+
+
 _COLUMNS = [("mask_iou", "mask IoU", "{:.3f}"), ("chamfer_cm", "Chamfer cm", "{:.2f}"),
             ("up_err_deg", "up err deg", "{:.1f}"), ("axis_err_deg", "axis err deg", "{:.1f}"),
             ("x_dir_err_deg", "+x err deg", "{:.1f}"),
@@ -28,7 +35,7 @@ def print_table(result: dict[str, Any]) -> None:
 
     table = Table(title=f"perception, elevation {result['elevation']:g} deg, "
                         f"{result['image_size'][0]}x{result['image_size'][1]}")
-    table.add_column("task")
+    table.add_column("task", no_wrap=True)
     table.add_column("n", justify="right")
     for _, title, _ in _COLUMNS:
         table.add_column(title, justify="right")
@@ -37,7 +44,7 @@ def print_table(result: dict[str, Any]) -> None:
         n = f"{summary['captures'] - summary['failed']}/{summary['captures']}"
         table.add_row(name, n, *[_fmt(summary.get(k), p) for k, _, p in _COLUMNS],
                       style="bold" if name == "overall" else None)
-    Console().print(table)
+    Console(width=160).print(table)  # wide enough that no column is cut, also in logs
 
 
 @eval_app.command("perception")
