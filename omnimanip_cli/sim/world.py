@@ -14,8 +14,12 @@ TABLE_CENTER_XY = (0.45, 0.0)
 # Measured in SIM-NOTES: elliptic cones with a high impratio hold grasps; Euler at 2 ms.
 _OPTIONS = (
     '<option timestep="0.002" integrator="Euler" cone="elliptic" impratio="100">'
-    # flat-on-flat contacts (cup base on dish) need several contact points; default on in 4.x only
-    '<flag multiccd="enable"/></option>'
+    # Both flags are MuJoCo 4.x defaults, set explicitly so that 3.2 collides the same way:
+    # multiccd: flat-on-flat contacts (cup base on dish) need several contact points;
+    # nativeccd: 3.2 collides convex pairs with libccd by default, which gave a flat cylinder end on a
+    # flat cylinder face (the pen tip on the holder floor) a single contact with a sideways normal:
+    # the pen sank 9 mm through the floor and slid out under the wall. Native CCD is 4.x's only path.
+    '<flag multiccd="enable" nativeccd="enable"/></option>'
 )
 
 
