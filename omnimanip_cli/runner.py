@@ -48,9 +48,9 @@ def params_hash(stage: Stage, config: RunConfig) -> str:
     return sha256_json({s: config.section(s) for s in stage.sections})
 
 
-def input_hashes(run: RunDir, stage: Stage) -> dict[str, str]:
+def input_hashes(run: RunDir, stage: Stage, config: RunConfig) -> dict[str, str]:
     out: dict[str, str] = {}
-    for req in stage.requires:
+    for req in stage.reads(config):
         folder = run.observation if req == "observation" else run.root / req
         out.update(run.hash_tree(folder))
     return out
@@ -66,11 +66,11 @@ def check_stage(run: RunDir, stage: Stage, config: RunConfig, manifest: Manifest
         return Staleness(True, "failed last time")
     if rec.params_hash != params_hash(stage, config):
         return Staleness(True, f"config changed ({', '.join(stage.sections)})")
-    now_inputs = input_hashes(run, stage)
+    now_inputs = input_hashes(run, stage, config)
     if rec.inputs != now_inputs:
-        changed = sorted(set(rec.inputs.items()) ^ set(now_inputs.items()))
-        first = changed[0][0] if changed else "?"
-        return Staleness(True, f"inputs changed ({first}{' ...' if len(changed) > 1 else ''})")
+        changed = sorted(k for k in rec.inputs.keys() | now_inputs.keys() if rec.inputs.get(k) != now_inputs.get(k))
+        more = f" and {len(changed) - 1} more" if len(changed) > 1 else ""
+        return Staleness(True, f"inputs changed ({changed[0]}{more})")
     if rec.outputs != run.hash_tree(run.stage_dir(stage.name)):
         return Staleness(True, "outputs changed or missing")
     return Staleness(False, "up to date")
@@ -113,7 +113,7 @@ def execute_stage(run: RunDir, stage: Stage, config: RunConfig,
                   progress: Callable[[str], None] = lambda m: None) -> StageRun:
     """Run one stage unconditionally and record it in the manifest (the caller holds the lock)."""
     manifest = run.read_manifest()
-    inputs = input_hashes(run, stage)
+    inputs = input_hashes(run, stage, config)
     rec = StageRecord(status="running", backend=stage.backend(config), params_hash=params_hash(stage, config),
                       inputs=inputs, outputs={}, started_at=_now(), pid=os.getpid())
     manifest.stages[stage.name] = rec

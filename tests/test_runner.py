@@ -154,3 +154,17 @@ def test_kill_9_mid_write_then_rerun_recovers(run_dir: Path) -> None:
     assert (run_dir / "mesh" / "result.json").read_text() != good
     json.loads((run_dir / "mesh" / "result.json").read_text())
     assert not list(run_dir.glob(".staging-*"))
+
+
+def test_oracle_backend_reads_sim_folder_as_input(run_dir: Path) -> None:
+    (run_dir / "sim").mkdir()
+    (run_dir / "sim" / "ground_truth.json").write_text("{}")
+    assert invoke("run", str(run_dir), "--to", "segment", "--set", "viz.enabled=false").exit_code == 0
+    (run_dir / "sim" / "ground_truth.json").write_text('{"changed": 1}')
+    segment_row = next(line for line in invoke("status", str(run_dir)).output.splitlines() if "segment" in line)
+    assert "up to date" in segment_row  # the geometric backend does not read sim/
+    res = invoke("run", str(run_dir), "--to", "segment", "--set", "segment.backend=oracle", "--set",
+                 "viz.enabled=false")
+    assert res.exit_code == 0 and calls(run_dir) == ["segment", "segment"]
+    (run_dir / "sim" / "ground_truth.json").write_text('{"changed": 2}')
+    assert "inputs changed (sim/ground_truth.json)" in invoke("status", str(run_dir)).output

@@ -45,6 +45,11 @@ class Stage(abc.ABC):
         section = getattr(config, self.name, None)
         return str(getattr(section, "backend", getattr(section, "checker", "default")))
 
+    def reads(self, config: RunConfig) -> tuple[str, ...]:
+        """The folders whose hashes are this stage's inputs: ``requires``, plus RUN/sim/ for an oracle."""
+        extra = ("sim",) if self.backend(config) == "oracle" and "sim" not in self.requires else ()
+        return (*self.requires, *extra)
+
     @abc.abstractmethod
     def run(self, ctx: StageContext) -> None:
         """Compute the stage and write its artifacts under ``ctx.out``."""
