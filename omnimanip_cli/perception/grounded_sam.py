@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+import re
 from typing import Any
 
 import numpy as np
@@ -70,8 +71,18 @@ def detect(models: dict[str, Any], rgb: np.ndarray, params: GroundedSamParams) -
     result = proc.post_process_grounded_object_detection(
         outputs, inputs["input_ids"], threshold=params.box_threshold, text_threshold=params.text_threshold,
         target_sizes=[image.size[::-1]])[0]
-    labels = result.get("text_labels", result.get("labels", []))
-    return result["boxes"].cpu().numpy().reshape(-1, 4), result["scores"].cpu().numpy(), [str(x) for x in labels]
+    labels = result["text_labels"] if "text_labels" in result else result.get("labels", [])
+    h, w = np.asarray(rgb).shape[:2]
+    boxes = result["boxes"].cpu().numpy().reshape(-1, 4).astype(np.float64)
+    boxes[:, [0, 2]] = boxes[:, [0, 2]].clip(0, w - 1)  # queries near the border overhang it
+    boxes[:, [1, 3]] = boxes[:, [1, 3]].clip(0, h - 1)
+    return boxes, result["scores"].cpu().numpy().astype(np.float64), [clean_phrase(str(x)) for x in labels]
+
+
+def clean_phrase(phrase: str) -> str:
+    """The decoded tokens of a box without special tokens ([SEP], [CLS], ...) or the trailing period."""
+    words = re.sub(r"\[[A-Z]+\]", " ", phrase).split()
+    return " ".join(words).strip(" .")
 
 
 def segment_boxes(models: dict[str, Any], rgb: np.ndarray, boxes: np.ndarray, params: GroundedSamParams) -> np.ndarray:
