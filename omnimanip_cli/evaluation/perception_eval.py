@@ -23,7 +23,6 @@ from omnimanip_cli.artifacts.models import MeshesArtifact, PosesArtifact, TaskPl
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.config import RunConfig
-from omnimanip_cli.evaluation.expected_plans import EXPECTED_STAGES
 from omnimanip_cli.evaluation.metrics import (angle_deg, axis_error_deg, best_instance, chamfer_cm, mask_iou,
                                               median, obb_center)
 from omnimanip_cli.perception.oracle import read_ground_truth, sim_masks
@@ -70,19 +69,31 @@ def _mean(values: list[float]) -> float | None:
     return float(np.mean(vals)) if vals else None
 
 
-def plan_correct(run: RunDir, task: str, instance_to_gt: dict[int, str]) -> bool | None:
-    """Whether task_plan.json's stages name the expected ground-truth objects as active and passive."""
+def expected_stages(gt: dict[str, Any]) -> list[tuple[str | None, str | None]] | None:
+    """(active, passive) scene object names per stage from ground_truth.json's ``expected_stages``."""
+    stages = gt.get("expected_stages")
+    if not isinstance(stages, list) or not stages:
+        return None
+    return [(s.get("active"), s.get("passive")) for s in stages]
+
+
+def plan_correct(run: RunDir, gt: dict[str, Any], instance_to_gt: dict[int, str]) -> bool | None:
+    """Whether task_plan.json has the simulator's stage count and, stage by stage in order, names the
+    ground-truth objects it expects as active and passive (None = the gripper). Action words are the
+    reasoner's vocabulary ("pull" or "open" for one stage) and are not compared. None: nothing to judge
+    (no plan written, or a ground truth without ``expected_stages``)."""
     path = run.stage_dir("segment") / "task_plan.json"
-    if not path.is_file() or task not in EXPECTED_STAGES:
+    expected = expected_stages(gt)
+    if not path.is_file() or expected is None:
         return None
     plan = read_artifact(path, TaskPlanArtifact)
     label_to_gt = {o.label: instance_to_gt.get(o.instance_id) for o in plan.objects}
 
     def gt_name(label: str | None) -> str | None:
-        return None if label is None else label_to_gt.get(label, f"?{label}")
+        return None if label is None else label_to_gt.get(label) or f"?{label}"
 
-    got = [(gt_name(s.active), gt_name(s.passive)) for s in plan.stages]
-    return got == [tuple(s) for s in EXPECTED_STAGES[task]]
+    got = [(gt_name(s.active), gt_name(s.passive)) for s in sorted(plan.stages, key=lambda s: s.index)]
+    return got == expected
 
 
 def score_run(run_root: Path, task: str) -> dict[str, Any]:
@@ -134,7 +145,7 @@ def score_run(run_root: Path, task: str) -> dict[str, Any]:
                 c_true = obb_center(T_gt, np.asarray(gt_mesh.vertices))
                 per_object["center_err_cm"].append(100.0 * float(np.linalg.norm(c_pred - c_true)))
     record: dict[str, Any] = {k: _mean(v) for k, v in per_object.items()}
-    record["plan_correct"] = plan_correct(run, task, instance_to_gt)
+    record["plan_correct"] = plan_correct(run, gt, instance_to_gt)
     return record
 
 

@@ -35,3 +35,42 @@ def test_one_capture_end_to_end(tmp_path):
     assert set(METRICS) <= set(rec)
     assert rec["mask_iou"] > 0.7 and rec["up_err_deg"] < 5 and rec["chamfer_cm"] < 2.0
     assert result["overall"]["captures"] == 1
+
+
+def _plan_run(tmp_path, stages):
+    from omnimanip_cli.artifacts.models import PlanObject, PlanStage, TaskPlanArtifact
+    from omnimanip_cli.artifacts.rundir import RunDir
+    from omnimanip_cli.artifacts.store import write_artifact
+
+    run = RunDir(tmp_path)
+    run.stage_dir("segment").mkdir(parents=True, exist_ok=True)
+    plan = TaskPlanArtifact(instruction="pour tea into the cup", reasoner="rules",
+                            objects=[PlanObject(instance_id=1, label="teapot", role="both"),
+                                     PlanObject(instance_id=2, label="cup", role="passive"),
+                                     PlanObject(instance_id=3, label="mug", role="passive")],
+                            stages=[PlanStage(index=i, action=a, active=act, passive=pas)
+                                    for i, (a, act, pas) in enumerate(stages)])
+    write_artifact(run.stage_dir("segment") / "task_plan.json", plan)
+    return run
+
+
+GT = {"expected_stages": [{"action": "grasp", "active": None, "passive": "teapot"},
+                          {"action": "pour", "active": "teapot", "passive": "cup"}]}
+MATCH = {1: "teapot", 2: "cup"}  # instance 3 matches no ground-truth object
+
+
+def test_plan_correct_compares_objects_per_stage_in_order_not_actions(tmp_path):
+    from omnimanip_cli.evaluation.perception_eval import plan_correct
+
+    ok = _plan_run(tmp_path / "a", [("pick", None, "teapot"), ("tilt", "teapot", "cup")])
+    assert plan_correct(ok, GT, MATCH) is True  # other action words are fine
+    swapped = _plan_run(tmp_path / "b", [("tilt", "teapot", "cup"), ("pick", None, "teapot")])
+    assert plan_correct(swapped, GT, MATCH) is False
+    short = _plan_run(tmp_path / "c", [("pick", None, "teapot")])
+    assert plan_correct(short, GT, MATCH) is False
+    wrong = _plan_run(tmp_path / "d", [("pick", None, "teapot"), ("tilt", "teapot", "mug")])
+    assert plan_correct(wrong, GT, MATCH) is False  # an unmatched instance is never the expected object
+    assert plan_correct(ok, {}, MATCH) is None  # nothing to judge against
+    from omnimanip_cli.artifacts.rundir import RunDir
+
+    assert plan_correct(RunDir(tmp_path / "no_plan"), GT, MATCH) is None
