@@ -31,6 +31,9 @@ Vec = Sequence[float] | np.ndarray
 
 # Friction that lets the gripper pads hold objects without making them sticky on the table.
 OBJECT_FRICTION = (1.0, 0.01, 0.0001)
+# The gripper pads' stiff contact (robot.py), for parts the pads squeeze or that must not sink into
+# each other: with MuJoCo's default solref the 40 N squeeze sank the pads 8 mm into a 16 mm bar.
+STIFF_CONTACT: dict[str, object] = {"solref": "0.004 1", "solimp": "0.95 0.99 0.001"}
 
 COLORS: dict[str, tuple[float, float, float, float]] = {
     "white": (0.92, 0.92, 0.90, 1.0),
@@ -84,14 +87,24 @@ class Body:
     ``name`` is the full MuJoCo name (``cup`` for a root, ``cabinet/drawer`` for a child). Part
     names given to the methods are prefixed with ``name + "/"``. ``free=True`` gives the body a
     free joint named ``<name>/free`` (loose objects); leave it False for fixed or articulated bases.
+    ``gravcomp=1`` cancels gravity on the body (a part that must not creep down its joint).
+
+    A fixed root is welded to the world, where MuJoCo's parent-child contact filter does not apply;
+    :meth:`contact_excludes` lists the pairs the world builder excludes instead (no task adds them).
     """
 
     name: str
     pos: Vec = (0.0, 0.0, 0.0)
     quat: Vec = (1.0, 0.0, 0.0, 0.0)
     free: bool = False
+    gravcomp: float = 0.0
+    object_name: str = ""  # the root's name; set by :meth:`child`, defaults to ``name``
     _elements: list[str] = field(default_factory=list, repr=False)
     _children: list[Body] = field(default_factory=list, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.object_name:
+            self.object_name = self.name
 
     def part_name(self, part: str) -> str:
         return f"{self.name}/{part}"
@@ -174,9 +187,15 @@ class Body:
         stiffness: float = 0.0,
         springref: float = 0.0,
         armature: float = 0.01,
+        object_joint: bool = False,
+        **extra: object,
     ) -> str:
-        """A hinge (radians) or slide (metres) joint of this body relative to its parent."""
-        name = self.part_name(part)
+        """A hinge (radians) or slide (metres) joint of this body relative to its parent.
+
+        Named ``<this body>/<part>``; with ``object_joint`` ``<object>/<part>`` instead, for the one
+        joint that is the object's own articulation (``cabinet/drawer_slide``, ``laptop/hinge``).
+        ``extra``: further MJCF joint attributes (``solreffriction="0.004 1"`` ...)."""
+        name = f"{self.object_name}/{part}" if object_joint else self.part_name(part)
         attrs: dict[str, object] = {
             "name": name, "type": kind, "axis": list(axis), "pos": list(pos), "damping": damping,
             "frictionloss": frictionloss, "stiffness": stiffness, "springref": springref, "armature": armature,
@@ -184,14 +203,39 @@ class Body:
         if range is not None:
             attrs["limited"] = True
             attrs["range"] = list(range)
+        attrs.update(extra)
         self._elements.append(f"<joint {_attrs(attrs)}/>")
         return name
 
-    def child(self, part: str, pos: Vec = (0, 0, 0), quat: Vec = (1, 0, 0, 0)) -> Body:
+    def child(self, part: str, pos: Vec = (0, 0, 0), quat: Vec = (1, 0, 0, 0), *, gravcomp: float = 0.0) -> Body:
         """A child body named ``<this>/<part>`` (articulated pieces: drawer, lid, button)."""
-        body = Body(self.part_name(part), pos=pos, quat=quat)
+        body = Body(self.part_name(part), pos=pos, quat=quat, gravcomp=gravcomp, object_name=self.object_name)
         self._children.append(body)
         return body
+
+    @property
+    def moves(self) -> bool:
+        """Whether the body has a joint of its own (free, or a hinge/slide, raw ones included)."""
+        return self.free or any(e.startswith(("<joint", "<freejoint")) for e in self._elements)
+
+    def contact_excludes(self) -> list[tuple[str, str]]:
+        """(static body, moving child) pairs whose contacts MuJoCo does not filter but should.
+
+        MuJoCo drops contacts between a body and its parent's weld group unless that group is
+        welded to the world. The root of a fixed (non-free) object is, with every joint-less body
+        below it (its static part); each moving child of the static part would otherwise collide
+        with what it is set in (the drawer with its carcass, a button cap with its housing), so it
+        is paired with every static body. Below a moving child MuJoCo filters by itself. Empty for
+        free objects."""
+        if self.free:
+            return []
+        static, moving, frontier = [], [], [self]
+        while frontier:
+            body = frontier.pop(0)
+            static.append(body.name)
+            for child in body._children:
+                (moving if child.moves else frontier).append(child)
+        return [(s, m.name) for m in moving for s in static]
 
     def raw(self, xml: str) -> None:
         """Escape hatch: an MJCF element placed verbatim inside this body."""
@@ -199,7 +243,8 @@ class Body:
 
     def to_xml(self, indent: int = 2) -> str:
         pad = " " * indent
-        head = f'{pad}<body {_attrs({"name": self.name, "pos": list(self.pos), "quat": list(self.quat)})}>'
+        attrs = {"name": self.name, "pos": list(self.pos), "quat": list(self.quat), "gravcomp": self.gravcomp or None}
+        head = f'{pad}<body {_attrs(attrs)}>'
         lines = [head]
         if self.free:
             lines.append(f'{pad}  <freejoint name="{self.part_name("free")}"/>')
@@ -309,34 +354,58 @@ def add_loop_handle(
     rgba: Vec,
     *,
     density: float = 600.0,
+    contact: dict[str, object] | None = None,
 ) -> None:
     """A C-shaped handle on the +x side: two spokes from ``attach_x`` out by ``reach`` and a bar.
 
-    Adds the site ``<prefix>handle`` at the middle of the vertical bar.
+    Adds the site ``<prefix>handle`` at the middle of the vertical bar. ``contact``: geom contact
+    attributes for its pieces, e.g. :data:`STIFF_CONTACT` for a handle the pads squeeze.
     """
+    kw = contact or {}
     t = thickness / 2.0
     x_bar = attach_x + reach
     for tag, z in (("upper", z_high - t), ("lower", z_low + t)):
         body.box(f"{prefix}handle_{tag}", ((reach + t) / 2.0, t * 1.4, t),
-                 ((attach_x + x_bar + t) / 2.0 - t / 2.0, 0, z), rgba=rgba, density=density)
+                 ((attach_x + x_bar + t) / 2.0 - t / 2.0, 0, z), rgba=rgba, density=density, **kw)
     body.box(f"{prefix}handle_bar", (t, t * 1.4, (z_high - z_low) / 2.0), (x_bar, 0, (z_low + z_high) / 2.0),
-             rgba=rgba, density=density)
+             rgba=rgba, density=density, **kw)
     body.site(f"{prefix}handle", (x_bar, 0, (z_low + z_high) / 2.0))
 
 
 def add_bar_handle(
     body: Body, part: str, pos: Vec, length: float, radius: float, standoff: float, axis: Literal["y", "z"],
-    rgba: Vec, *, density: float = 800.0,
+    rgba: Vec, *, density: float = 800.0, contact: dict[str, object] | None = None,
 ) -> None:
-    """A bar handle standing ``standoff`` in front (+x) of ``pos`` on two posts; site ``<part>``."""
+    """A bar handle standing ``standoff`` in front (+x) of ``pos`` on two posts; site ``<part>``.
+
+    Geoms ``<part>`` (the bar) and ``<part>_post_a`` / ``_post_b``. ``contact``: geom contact
+    attributes for bar and posts, e.g. :data:`STIFF_CONTACT` for a bar the pads squeeze hard (with
+    the defaults a 40 N grip sank the pads 8 mm into a 16 mm bar, which then stuck to a pad)."""
+    kw = contact or {}
     p = np.asarray(pos, dtype=float)
     bar = p + np.array([standoff, 0.0, 0.0])
-    body.capsule(part, radius, length / 2.0, bar, quat_axis_to(axis), rgba=rgba, density=density)
+    body.capsule(part, radius, length / 2.0, bar, quat_axis_to(axis), rgba=rgba, density=density, **kw)
     offs = np.array([0.0, length / 2.0 - radius, 0.0]) if axis == "y" else np.array([0.0, 0.0, length / 2.0 - radius])
     for tag, sign in (("post_a", 1.0), ("post_b", -1.0)):
-        body.box(f"{part}_{tag}", (standoff / 2.0, radius * 0.8, radius * 0.8), p + sign * offs + [standoff / 2.0, 0, 0],
-                 rgba=rgba, density=density)
+        body.box(f"{part}_{tag}", (standoff / 2.0, radius * 0.8, radius * 0.8),
+                 p + sign * offs + [standoff / 2.0, 0, 0], rgba=rgba, density=density, **kw)
     body.site(part, bar)
+
+
+def point_in_open_cylinder(
+    T_container: np.ndarray, point: Vec, inner_radius: float, floor_z: float, rim_z: float, slack: float = 0.002,
+) -> dict[str, float | bool]:
+    """Whether ``point`` (world) lies inside an upright open cylinder (:func:`add_open_cylinder`).
+
+    ``T_container``: the container's canonical frame (world pose); ``floor_z`` and ``rim_z``: heights
+    of its inner floor and rim in that frame; ``slack`` forgives contact penetration below the floor.
+    Returns ``inside`` with the point's ``radial`` distance from the axis, ``height`` in the frame
+    and ``below_rim``."""
+    local = np.linalg.inv(T_container) @ np.append(np.asarray(point, dtype=float), 1.0)
+    radial = float(np.hypot(local[0], local[1]))
+    height = float(local[2])
+    inside = radial < inner_radius and floor_z - slack <= height < rim_z
+    return {"inside": bool(inside), "radial": radial, "height": height, "below_rim": bool(height < rim_z)}
 
 
 # --------------------------------------------------------------------------------------------

@@ -51,6 +51,7 @@ LINK_RADIUS = (0.06, 0.06, 0.055, 0.055, 0.05, 0.045, 0.04)
 FINGER_TRAVEL = 0.04  # each finger, metres
 HAND_TO_FINGER = 0.0584  # finger base below the flange, along the hand's z
 PAD_CENTRE = 0.045  # pad centre along the finger
+PAD_HALF_SIZE = (0.01, 0.004, 0.011)  # pad box half extents: across, thickness, along the finger
 TCP_OFFSET = HAND_TO_FINGER + PAD_CENTRE  # 0.1034 m past the flange, between the pads
 GRIP_FORCE = 40.0
 # The hand is turned -45 degrees about the flange z axis, as on the real Panda.
@@ -133,7 +134,8 @@ def _gripper_xml(indent: str) -> str:
 {indent}           armature="0.01" damping="2"/>
 {indent}    <geom name="{PREFIX}/finger_{side}/core" type="box" size="0.01 0.006 0.028" pos="0 {sign * 0.014} 0.028"
 {indent}          {_ROBOT_COLLISION} rgba="0.9 0.9 0.92 1" mass="0.04"/>
-{indent}    <geom name="{PREFIX}/finger_{side}/pad" type="box" size="0.01 0.004 0.011" pos="0 {sign * 0.004} {PAD_CENTRE}"
+{indent}    <geom name="{PREFIX}/finger_{side}/pad" type="box" size="{fmt(PAD_HALF_SIZE)}"
+{indent}          pos="0 {sign * 0.004} {PAD_CENTRE}"
 {indent}          {pad_attrs}/>
 {indent}  </body>""")
     return f"""

@@ -12,7 +12,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from omnimanip_cli.sim.transforms import matrix_from_quat, pose, quat_from_matrix, rot_z
+from omnimanip_cli.sim.errors import IKError
+from omnimanip_cli.sim.robot import PAD_HALF_SIZE
+from omnimanip_cli.sim.transforms import matrix_from_quat, pose, quat_from_matrix, rot_z, slerp
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.environment import SimEnvironment
@@ -21,6 +23,9 @@ WAYPOINT_SECONDS = 0.02
 DEFAULT_SPEED = 0.25  # m/s along straight lines
 DEFAULT_TURN_SPEED = 1.5  # rad/s of TCP rotation
 OPEN, CLOSED = 1.0, 0.0
+# The finger pads reach this far past the TCP along the approach axis (22 mm tall pads centred on it):
+# the TCP height above a surface at which fingertips touch it.
+PAD_HALF_HEIGHT = PAD_HALF_SIZE[2]
 
 
 def down_pose(position: np.ndarray | tuple[float, float, float], yaw: float = 0.0) -> np.ndarray:
@@ -36,17 +41,6 @@ def nearest_yaw(env: SimEnvironment, yaw: float, period: float = np.pi) -> float
     current = float(np.arctan2(T[1, 0], T[0, 0]))
     k = np.round((current - yaw) / period)
     return float(yaw + k * period)
-
-
-def _slerp(q0: np.ndarray, q1: np.ndarray, t: float) -> np.ndarray:
-    d = float(np.dot(q0, q1))
-    if d < 0.0:
-        q1, d = -q1, -d
-    if d > 0.9995:
-        q = q0 + t * (q1 - q0)
-        return q / np.linalg.norm(q)
-    theta = np.arccos(d)
-    return (np.sin((1 - t) * theta) * q0 + np.sin(t * theta) * q1) / np.sin(theta)
 
 
 def move_to(
@@ -70,7 +64,7 @@ def move_to(
     for i in range(1, n + 1):
         s = i / n
         s = 3 * s**2 - 2 * s**3  # smooth start and stop
-        T = pose(matrix_from_quat(_slerp(q0, q1, s)), T0[:3, 3] + s * (T_target[:3, 3] - T0[:3, 3]))
+        T = pose(matrix_from_quat(slerp(q0, q1, s)), T0[:3, 3] + s * (T_target[:3, 3] - T0[:3, 3]))
         env.command(T, grip)
         env.step(WAYPOINT_SECONDS)
     if settle > 0:
@@ -88,6 +82,36 @@ def set_gripper(env: SimEnvironment, opening: float, seconds: float = 0.5) -> No
     """Open (1) or close (0) the gripper at the current target and wait ``seconds``."""
     env.command(env.target_pose, opening)
     env.step(seconds)
+
+
+def close_gradually(env: SimEnvironment, seconds: float = 0.4, hold: float = 0.4) -> None:
+    """Close the gripper with a set-point ramped from its current command to closed over ``seconds``,
+    then wait ``hold``. A step command slams the fingers shut at metres per second, fast enough for
+    an 8 mm pad to tunnel through a 1.2 cm pen in one physics step."""
+    start = env.gripper_command
+    n = max(1, int(round(seconds / WAYPOINT_SECONDS)))
+    for i in range(1, n + 1):
+        env.command(env.target_pose, start * (1.0 - i / n))
+        env.step(WAYPOINT_SECONDS)
+    env.step(hold)
+
+
+def path_reachable(env: SimEnvironment, poses: list[np.ndarray], steps: int = 8) -> bool:
+    """Whether IK follows straight-line TCP segments through ``poses`` from the last commanded pose
+    (``steps`` samples a segment, position linear, orientation slerp), warm-started from the arm's
+    current joints like ``move_to`` is. Moves nothing: plan with it, then ``move_to``."""
+    q = env.state.arm_q()
+    previous = env.target_pose
+    for T in poses:
+        q0, q1 = quat_from_matrix(previous[:3, :3]), quat_from_matrix(T[:3, :3])
+        for s in np.linspace(1.0 / steps, 1.0, steps):
+            R = matrix_from_quat(slerp(q0, q1, s))
+            try:
+                q = env.ik.solve(pose(R, previous[:3, 3] + s * (T[:3, 3] - previous[:3, 3])), q).q
+            except IKError:
+                return False
+        previous = T
+    return True
 
 
 def wait(env: SimEnvironment, seconds: float) -> None:

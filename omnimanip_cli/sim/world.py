@@ -47,6 +47,9 @@ def scene_xml(scene: TaskScene, third_person: CameraSpec, image_size: tuple[int,
     """The complete MJCF string of one scene (compile with ``mujoco.MjModel.from_xml_string``)."""
     width, height = image_size
     objects = "\n".join(obj.body.to_xml(4) for obj in scene.objects)
+    # fixed bases with moving children: MuJoCo's parent-child filter skips parents welded to the world
+    excludes = "".join(f'<exclude body1="{a}" body2="{b}"/>' for obj in scene.objects
+                       for a, b in obj.body.contact_excludes())
     extra = scene.extra_xml
     cam_pos, cam_xyaxes = third_person.pose_mjcf()
     return f"""<mujoco model="omnimanip_sim">
@@ -81,6 +84,7 @@ def scene_xml(scene: TaskScene, third_person: CameraSpec, image_size: tuple[int,
   </equality>
   <contact>
     <exclude body1="{robot.BASE_BODY}" body2="{robot.PREFIX}/link1"/>
+    {excludes}
     {extra.get("contact", "")}
   </contact>
   <tendon>{extra.get("tendon", "")}</tendon>

@@ -3,7 +3,7 @@
 Layout (canonical frame: origin at the bottom centre of the base, +z up, round so symmetry "z"):
 
 - root body ``<name>``: the housing, a fixed cylinder standing on the table (no free joint: a console
-  does not slide when pressed);
+  does not slide when pressed; the world builder excludes its contacts with cap and latch);
 - child ``<name>/cap``: the button cap on the slide joint ``<name>/cap/press`` (axis -z, so the joint
   value is the depression in metres, 0 = up, ``travel`` = bottomed out), a spring with a preload
   holds it up; site ``<name>/cap/top`` = the centre of the cap top, the point to press;
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from omnimanip_cli.sim.objects import COLORS, Body, Vec
+from omnimanip_cli.sim.objects import COLORS, STIFF_CONTACT, Body, Vec
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.state import SimState
@@ -30,9 +30,6 @@ PRESS_THRESHOLD = 0.60  # fraction of the cap travel that counts as "pressed"
 # The stem touches the latch at 55 % of the travel; a latch pushed by more than the remaining 5 %
 # (0.5 mm, well above contact penetration) means the cap went past 60 %.
 LATCH_GAP_FRACTION = 0.55
-
-# A stiff contact between stem and latch: little penetration, so the latch reads the cap's depth.
-_STIFF_CONTACT = {"solref": "0.004 1", "solimp": "0.95 0.99 0.001"}
 
 
 def build_button(
@@ -53,39 +50,33 @@ def build_button(
 
     # the cap rest position: its bottom face ``travel`` above the collar, so bottoming out is flush
     cap_bottom = base_h + 0.004 + travel
+    stem_len = 0.012 * scale
+    # latch: a thin disc whose top lies ``gap`` below the stem's lower end (both inside the housing),
+    # gravity-compensated: its weight would otherwise make it creep down through the joint damping
+    # (~5 um/s even at 1 mg), faking a press over a long episode. (Built before the cap: body order.)
+    latch_t = 0.002
+    latch_top = cap_bottom - stem_len - gap
+    latch = body.child("latch", pos=(0, 0, latch_top), gravcomp=1.0)
+    latch.joint("slide", "slide", (0, 0, -1), (0.0, travel), damping=2.0, frictionloss=1.0)
+    # stiff contact between stem and latch: little penetration, so the latch reads the cap's depth
+    latch.cylinder("disc", stem_r, latch_t / 2.0, (0, 0, -latch_t / 2.0), rgba=COLORS["dark"], mass=0.002,
+                   **STIFF_CONTACT)
+    if latch_top - latch_t - travel < 0.002:
+        raise ValueError(f"button {name!r}: the latch would leave the housing; taller base needed")
+
     cap = body.child("cap", pos=(0, 0, cap_bottom))
     cap.joint("press", "slide", (0, 0, -1), (0.0, travel),
               damping=0.5, stiffness=stiffness, springref=-preload)
     cap.cylinder("disc", cap_r, cap_h / 2.0, (0, 0, cap_h / 2.0), rgba=cap_rgba, density=600.0)
-    stem_len = 0.012 * scale
     cap.cylinder("stem", stem_r, stem_len / 2.0, (0, 0, -stem_len / 2.0), rgba=cap_rgba, density=600.0,
-                 **_STIFF_CONTACT)
+                 **STIFF_CONTACT)
     cap.site("top", (0, 0, cap_h))
-
-    # latch: a thin disc whose top lies ``gap`` below the stem's lower end (both inside the housing)
-    latch_t = 0.002
-    latch_top = cap_bottom - stem_len - gap
-    latch = Body(f"{name}/latch", pos=(0, 0, latch_top))
-    latch.joint("slide", "slide", (0, 0, -1), (0.0, travel), damping=2.0, frictionloss=1.0)
-    latch.cylinder("disc", stem_r, latch_t / 2.0, (0, 0, -latch_t / 2.0), rgba=COLORS["dark"], mass=0.002,
-                   **_STIFF_CONTACT)
-    # gravity-compensated: its weight would otherwise make it creep down through the joint damping
-    # (~5 um/s even at 1 mg), faking a press over a long episode. Body has no gravcomp option: raw.
-    body.raw(latch.to_xml(0).replace("<body ", '<body gravcomp="1" ', 1))
-    if latch_top - latch_t - travel < 0.002:
-        raise ValueError(f"button {name!r}: the latch would leave the housing; taller base needed")
 
     dims = {
         "base_radius": base_r, "base_height": base_h, "cap_radius": cap_r, "cap_height": cap_h,
         "travel": travel, "threshold": PRESS_THRESHOLD * travel, "height": cap_bottom + cap_h,
     }
     return body, dims
-
-
-def contact_excludes(name: str) -> str:
-    """MJCF ``<contact>`` excludes for ``TaskScene.extra_xml["contact"]``: the base is welded to the world,
-    where MuJoCo's parent-child filter does not apply, so cap and latch would hit the housing they sit in."""
-    return "".join(f'<exclude body1="{name}" body2="{name}/{child}"/>' for child in ("cap", "latch"))
 
 
 def press_depth(state: SimState, name: str) -> float:

@@ -9,9 +9,9 @@ one finger between bar and front while its palm passes above the cabinet top (SI
 
 Named parts (sites): ``cabinet/top`` (top surface centre), ``cabinet/drawer/handle`` (bar centre),
 ``cabinet/drawer/front`` (outer face centre of the drawer front), ``cabinet/drawer/opening`` and
-``cabinet/drawer/bottom`` (the drawer box). Drawer and carcass never collide (parent and child
-bodies, excluded explicitly since the carcass is fixed): the slide joint carries the drawer and its
-limits are the stops.
+``cabinet/drawer/bottom`` (the drawer box). Drawer and carcass never collide (the world builder
+excludes the pair, the carcass being fixed): the slide joint carries the drawer and its limits are
+the stops.
 
 The cabinet is fixed (no free joint) and placed beyond the layout workspace, its front facing the
 robot, so that the handle moves inside the workspace (about 0.35 .. 0.62 m from the base) as the drawer opens.
@@ -26,7 +26,7 @@ import numpy as np
 
 from omnimanip_cli.sim import scripted
 from omnimanip_cli.sim.layout import Layout
-from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, quat_axis_to, quat_z
+from omnimanip_cli.sim.objects import COLORS, STIFF_CONTACT, Body, SceneObject, add_bar_handle, quat_z
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.environment import SimEnvironment
@@ -36,9 +36,6 @@ NAME = "cabinet"
 DISTRACTOR_Y = (-0.34, 0.34)
 SLIDE_JOINT = f"{NAME}/drawer_slide"
 HANDLE_PART = "drawer/handle"
-# A fixed root body is welded to the world, so MuJoCo's parent-child filter does not apply: exclude
-# carcass-drawer contacts explicitly (the slide joint carries the drawer, its limits are the stops).
-CONTACT_EXCLUDE = f'<exclude body1="{NAME}" body2="{NAME}/drawer"/>'
 
 PANEL = 0.012  # carcass panel thickness
 FRONT_THICKNESS = 0.014
@@ -95,9 +92,9 @@ def cabinet_body(dims: CabinetDims, carcass_rgba: tuple, drawer_rgba: tuple, dam
     body.site("top", (0, 0, h))
 
     drawer = body.child("drawer")
-    # named cabinet/drawer_slide (the object's joint), not cabinet/drawer/..., hence raw MJCF
-    drawer.raw(f'<joint name="{SLIDE_JOINT}" type="slide" axis="1 0 0" limited="true" range="0 {dims.travel:.6g}" '
-               f'damping="{damping:.6g}" frictionloss="{frictionloss:.6g}" armature="0.01"/>')
+    # named cabinet/drawer_slide (the object's joint), not cabinet/drawer/...
+    drawer.joint("drawer_slide", "slide", (1, 0, 0), (0.0, dims.travel), damping=damping,
+                 frictionloss=frictionloss, object_joint=True)
     # drawer box: floor and four walls inside the slot, front plate overlaying the carcass front
     wall, clear = 0.008, 0.004
     bx0, bx1 = -d + t + clear, d  # back and front of the box, x
@@ -117,27 +114,10 @@ def cabinet_body(dims: CabinetDims, carcass_rgba: tuple, drawer_rgba: tuple, dam
     drawer.site("front", (d + 2 * f, 0, slot_bottom + dims.drawer_height / 2))
     drawer.site("opening", (cx, 0, z1))
     drawer.site("bottom", (cx, 0, z0 + wall))
-    add_handle(drawer, (d + 2 * f, 0, dims.handle_z), dims.handle_length)
+    # a horizontal bar on two posts; stiff contact: the 40 N squeeze must not sink the pads into it
+    add_bar_handle(drawer, "handle", (d + 2 * f, 0, dims.handle_z), dims.handle_length, HANDLE_RADIUS,
+                   HANDLE_STANDOFF, "y", COLORS["grey"], density=800.0, contact=STIFF_CONTACT)
     return body
-
-
-def add_handle(drawer: Body, mount: tuple[float, float, float], length: float) -> None:
-    """A horizontal bar (along y) on two posts, ``HANDLE_STANDOFF`` in front of ``mount``; site ``handle``.
-
-    Like ``objects.add_bar_handle`` but with the pads' stiff contact parameters on the bar: with
-    MuJoCo's default solref the 40 N squeeze sank the pads 8 mm into a 16 mm bar, which then stuck in
-    a pad and was dragged along when the hand let go.
-    """
-    stiff = {"solref": "0.004 1", "solimp": "0.95 0.99 0.001"}
-    p = np.asarray(mount, dtype=float)
-    bar = p + np.array([HANDLE_STANDOFF, 0.0, 0.0])
-    drawer.capsule("handle", HANDLE_RADIUS, length / 2.0, bar, quat_axis_to("y"), rgba=COLORS["grey"],
-                   density=800.0, **stiff)
-    for tag, sign in (("handle_post_a", 1.0), ("handle_post_b", -1.0)):
-        post = p + [HANDLE_STANDOFF / 2.0, sign * (length / 2.0 - HANDLE_RADIUS), 0.0]
-        drawer.box(tag, (HANDLE_STANDOFF / 2.0, HANDLE_RADIUS * 0.8, HANDLE_RADIUS * 0.8), post,
-                   rgba=COLORS["grey"], density=800.0, **stiff)
-    drawer.site("handle", bar)
 
 
 def build_cabinet(rng: np.random.Generator, layout: Layout, scale: float) -> tuple[SceneObject, dict[str, Any]]:

@@ -52,8 +52,9 @@ class TaskScene:
     params: the generated parameters (positions, yaws, scales, dimensions, colours): JSON-able,
         written to RUN/sim/scene.json; a rebuild from the same seed must reproduce them exactly.
     initial_joints: joint name -> initial value for articulated objects (drawer 70-100 % open ...).
-    extra_xml: extra MJCF per top-level section, e.g. ``{"equality": "...", "contact": "<exclude .../>",
-        "tendon": ..., "sensor": ..., "asset": ...}``; rarely needed.
+    extra_xml: extra MJCF per top-level section, e.g. ``{"equality": "...", "contact": "<pair .../>",
+        "tendon": ..., "sensor": ..., "asset": ..., "worldbody": ...}``; rarely needed (the world
+        builder already excludes a fixed base's contacts with its moving children).
     workspace_center: the point the third-person camera looks at (world, metres).
     episode_seconds: how long the runner lets physics settle after the oracle before judging.
     """

@@ -46,7 +46,7 @@ class CloseDrawer(Task):
                                   "distractors": distractor_params}
         return TaskScene(objects=[cabinet, *distractors], params=params,
                          initial_joints={cab.SLIDE_JOINT: start * cabinet_params["travel"]},
-                         extra_xml={"contact": cab.CONTACT_EXCLUDE}, workspace_center=(0.58, 0.0, 0.08))
+                         workspace_center=(0.58, 0.0, 0.08))
 
     def success(self, state: SimState, scene: TaskScene) -> bool:
         return bool(self.diagnostics(state, scene)["drawer_opening"] <= CLOSED_WITHIN)

@@ -31,9 +31,6 @@ if TYPE_CHECKING:
 
 NAME = "laptop"
 HINGE_JOINT = f"{NAME}/hinge"
-# The base is welded to the world, so MuJoCo's parent-child filter does not apply: exclude base-lid
-# contacts explicitly (the hinge limit at 0 is the closed stop).
-CONTACT_EXCLUDE = f'<exclude body1="{NAME}" body2="{NAME}/lid"/>'
 CLOSED_BELOW = np.radians(10.0)  # TASKS.md
 START_ANGLE = (np.radians(90.0), np.radians(120.0))  # TASKS.md
 HINGE_LIMIT = np.radians(135.0)
@@ -45,11 +42,11 @@ HINGE_FRICTION_MARGIN = 1.6  # hinge frictionloss / the lid's largest weight tor
 LID_DENSITY = 1200.0
 # Default (soft) dry friction let the lid creep open 1 degree a second under its weight; this holds it
 # (0.02 degrees a second measured).
-STIFF_FRICTION = 'solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"'
+STIFF_FRICTION = {"solreffriction": "0.004 1", "solimpfriction": "0.99 0.999 0.001"}
 
 # The closed fingers seen from the side (TCP frame, x along the lid's normal plane, z = approach):
 FINGER_HALF_X = 0.01
-FINGER_BELOW_TCP = 0.011  # fingertips past the TCP
+FINGER_BELOW_TCP = scripted.PAD_HALF_HEIGHT  # fingertips past the TCP
 FINGER_ABOVE_TCP = 0.045  # finger base above the TCP
 SWEEP_STEP = np.radians(4.0)
 SWEEP_SPEED = 0.10
@@ -91,10 +88,11 @@ def laptop_body(dims: LaptopDims, shell_rgba: tuple, frictionloss: float) -> Bod
     body.site("keyboard", (0, 0, hb))
     body.site("hinge", (dims.hinge_x, 0, hb))
 
+    # the base is fixed: the world builder excludes base-lid contacts (the hinge limit at 0 is the closed stop)
     lid = body.child("lid", pos=(dims.hinge_x, 0, hb))
-    # named laptop/hinge (the object's joint), not laptop/lid/..., hence raw MJCF; +y turns the lid up
-    lid.raw(f'<joint name="{HINGE_JOINT}" type="hinge" axis="0 1 0" limited="true" range="0 {HINGE_LIMIT:.6g}" '
-            f'damping="0.3" frictionloss="{frictionloss:.6g}" armature="0.005" {STIFF_FRICTION}/>')
+    # named laptop/hinge (the object's joint, not laptop/lid/...); +y turns the lid up
+    lid.joint("hinge", "hinge", (0, 1, 0), (0.0, HINGE_LIMIT), damping=0.3, frictionloss=frictionloss,
+              armature=0.005, object_joint=True, **STIFF_FRICTION)
     L, t = dims.lid_length, dims.lid_thickness
     lid.box("shell", (L / 2, dims.width / 2, t / 2), (-L / 2, 0, t / 2), rgba=shell_rgba, density=LID_DENSITY)
     lid.box("display", (L / 2 - 0.01, dims.width / 2 - 0.01, 0.0006), (-L / 2, 0, -0.0004),
@@ -142,8 +140,7 @@ class CloseLaptop(Task):
                        "hinge_frictionloss": frictionloss, "initial_angle": angle, **dims.to_json()},
             "distractors": distractor_params,
         }
-        return TaskScene(objects=objects, params=params, initial_joints={HINGE_JOINT: angle},
-                         extra_xml={"contact": CONTACT_EXCLUDE})
+        return TaskScene(objects=objects, params=params, initial_joints={HINGE_JOINT: angle})
 
     def success(self, state: SimState, scene: TaskScene) -> bool:
         return bool(state.joint_value(HINGE_JOINT) < CLOSED_BELOW)

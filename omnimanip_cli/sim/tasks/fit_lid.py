@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from omnimanip_cli.sim import scripted
+from omnimanip_cli.sim import motions, scripted
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, SceneObject, quat_z
 from omnimanip_cli.sim.tasks._teapot import loose_lid, teapot, teapot_dims, teapot_extents, teapot_footprint
@@ -110,8 +110,7 @@ class FitLid(Task):
         seat_goal = rim + gt.part_pose("teapot", "rim")[:3, 2] * RELEASE_ABOVE_RIM
         for height, speed in ((0.15, 0.25), (0.03, 0.1), (0.0, 0.04)):
             # move the seat (as held now) to ``height`` above its goal
-            error = gt.part_position("lid", "seat") - (seat_goal + [0.0, 0.0, height])
-            scripted.move_by(env, -error, speed=speed)
+            motions.move_part_to(env, gt, "lid", "seat", seat_goal + [0.0, 0.0, height], speed=speed)
         scripted.wait(env, 0.2)
         scripted.set_gripper(env, scripted.OPEN, 0.5)
         scripted.move_by(env, (0.0, 0.0, 0.10))

@@ -22,12 +22,11 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from omnimanip_cli.sim import scripted
+from omnimanip_cli.sim import motions, scripted
 from omnimanip_cli.sim.errors import IKError
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, quat_z
-from omnimanip_cli.sim.tasks import _insertion
-from omnimanip_cli.sim.tasks._button import build_button, contact_excludes, press_depth
+from omnimanip_cli.sim.tasks._button import build_button, press_depth
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
 from omnimanip_cli.sim.transforms import pose, rot_z
 
@@ -105,7 +104,7 @@ class HammerButton(Task):
                        **button_dims},
             "distractors": distractor_params,
         }
-        return TaskScene(objects=objects, params=params, extra_xml={"contact": contact_excludes("button")})
+        return TaskScene(objects=objects, params=params)
 
     def diagnostics(self, state: SimState, scene: TaskScene) -> dict[str, Any]:
         head = state.geoms_named("hammer/head")
@@ -123,15 +122,10 @@ class HammerButton(Task):
                     and not d["robot_touches_button"])
 
     def oracle(self, env: SimEnvironment, gt: GroundTruth) -> None:
-        T_h = gt.object_pose("hammer")
-        grasp = gt.part_position("hammer", "handle").copy()
-        grasp[2] = max(grasp[2], _insertion.PAD_HALF_HEIGHT + 0.001)
-        yaw = scripted.nearest_yaw(env, float(np.arctan2(T_h[1, 0], T_h[0, 0])))
-        scripted.move_to(env, scripted.down_pose(grasp + [0.0, 0.0, 0.10], yaw), gripper=scripted.OPEN)
-        scripted.move_to(env, scripted.down_pose(grasp, yaw), speed=0.1)
-        _insertion.close_gradually(env)
+        motions.grasp_lying(env, gt, "hammer", "handle", "head")  # TCP x along the hammer, towards the head
+        grasp_z = env.target_pose[2, 3]
         tallest = max(o.extents[2] for o in gt.scene.objects if o.name != "hammer")
-        scripted.move_by(env, (0.0, 0.0, tallest + 0.08 - grasp[2]), speed=0.15)
+        scripted.move_by(env, (0.0, 0.0, tallest + 0.08 - grasp_z), speed=0.15)
 
         # the face in the TCP frame (rigid grasp), read from the actual poses
         T_tcp = env.state.tcp_pose()
@@ -153,7 +147,7 @@ class HammerButton(Task):
         for t in (turn, turn - np.sign(turn) * 2 * np.pi):
             R = rot_z(t) @ R_now
             plan = [tcp_for(above, R), tcp_for(cap + [0.0, 0.0, 0.03], R), tcp_for(cap - [0.0, 0.0, press], R)]
-            if _insertion.path_reachable(env, plan):
+            if scripted.path_reachable(env, plan):
                 break
         else:
             raise IKError(f"hammer: no wrist turn brings the head over the button at {np.round(cap, 3).tolist()}")

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from omnimanip_cli.sim.layout import Layout, sample_scale
-from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, add_open_cylinder, quat_z
+from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, add_open_cylinder, point_in_open_cylinder, quat_z
 from omnimanip_cli.sim.tasks import _insertion
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
 from omnimanip_cli.sim.transforms import quat_from_matrix, rot_y
@@ -110,8 +110,8 @@ class InsertFlower(Task):
     def diagnostics(self, state: SimState, scene: TaskScene) -> dict[str, Any]:
         v = scene.params["vase"]
         end, top = state.part_position("flower", "stem_end"), state.part_position("flower", "stem_top")
-        where = _insertion.point_in_open_cylinder(state.object_pose("vase"), end, v["inner_radius"], v["base"],
-                                                  v["height"])
+        where = point_in_open_cylinder(state.object_pose("vase"), end, v["inner_radius"], v["base"],
+                                        v["height"])
         return {
             "end_inside": where["inside"], "end_radial": where["radial"], "end_height_in_vase": where["height"],
             "tilt_deg": float(np.degrees(_insertion.axis_tilt(end, top))),
@@ -123,11 +123,4 @@ class InsertFlower(Task):
         return bool(d["end_inside"] and d["tilt_deg"] <= MAX_TILT_DEG and d["released"])
 
     def oracle(self, env: SimEnvironment, gt: GroundTruth) -> None:
-        floor = gt.part_position("vase", "bottom")
-        _insertion.grasp_lying(env, gt, "flower", "grasp", "stem_end")
-        reach = float(np.linalg.norm(gt.part_position("flower", "stem_end") - gt.part_position("flower", "grasp")))
-        tallest = max(o.extents[2] for o in gt.scene.objects if o.name != "flower")
-        carry_z = max(tallest + 0.11, gt.part_position("vase", "rim")[2] + 0.03 + reach)
-        _insertion.hang_vertical(env, gt, "flower", "stem_end", "stem_top", floor, carry_z,
-                                 lowest_z=floor[2] + 0.012 + reach)
-        _insertion.lower_into(env, gt, "flower", "stem_end", floor)
+        _insertion.insert_hanging(env, gt, "flower", "grasp", "stem_end", "stem_top", "vase")

@@ -18,7 +18,15 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from omnimanip_cli.sim.layout import Layout, sample_scale
-from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, add_open_cylinder, quat_axis_to, quat_z
+from omnimanip_cli.sim.objects import (
+    COLORS,
+    Body,
+    SceneObject,
+    add_open_cylinder,
+    point_in_open_cylinder,
+    quat_axis_to,
+    quat_z,
+)
 from omnimanip_cli.sim.tasks import _insertion
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
 
@@ -99,7 +107,7 @@ class InsertPen(Task):
     def diagnostics(self, state: SimState, scene: TaskScene) -> dict[str, Any]:
         h = scene.params["holder"]
         low, high = _insertion.lower_end(state, "pen", "tip", "back")
-        where = _insertion.point_in_open_cylinder(
+        where = point_in_open_cylinder(
             state.object_pose("holder"), low, h["inner_radius"], h["base"], h["height"])
         return {
             "end_inside": where["inside"], "end_radial": where["radial"], "end_height_in_holder": where["height"],
@@ -117,12 +125,4 @@ class InsertPen(Task):
         near_tip = np.linalg.norm(gt.part_position("pen", "tip")[:2] - floor[:2]) <= np.linalg.norm(
             gt.part_position("pen", "back")[:2] - floor[:2])
         hanging, other, grasp = ("tip", "back", "grasp_back") if near_tip else ("back", "tip", "grasp_tip")
-        _insertion.grasp_lying(env, gt, "pen", grasp, hanging)
-        reach = float(np.linalg.norm(gt.part_position("pen", hanging) - gt.part_position("pen", grasp)))
-        tallest = max(o.extents[2] for o in gt.scene.objects if o.name != "pen")
-        # carried level above everything, then turned over the holder: the swinging end clears
-        # the rim and any neighbour of the holder
-        carry_z = max(tallest + 0.11, gt.part_position("holder", "rim")[2] + 0.03 + reach)
-        _insertion.hang_vertical(env, gt, "pen", hanging, other, floor, carry_z,
-                                 lowest_z=floor[2] + 0.012 + reach)
-        _insertion.lower_into(env, gt, "pen", hanging, floor)
+        _insertion.insert_hanging(env, gt, "pen", grasp, hanging, other, "holder")

@@ -46,7 +46,7 @@ class OpenDrawer(Task):
         params: dict[str, Any] = {"cabinet": cabinet_params, "initial_open_fraction": 0.0,
                                   "distractors": distractor_params}
         return TaskScene(objects=[cabinet, *distractors], params=params, initial_joints={cab.SLIDE_JOINT: 0.0},
-                         extra_xml={"contact": cab.CONTACT_EXCLUDE}, workspace_center=(0.58, 0.0, 0.08))
+                         workspace_center=(0.58, 0.0, 0.08))
 
     def success(self, state: SimState, scene: TaskScene) -> bool:
         return bool(self.diagnostics(state, scene)["open_fraction"] >= OPEN_FRACTION)

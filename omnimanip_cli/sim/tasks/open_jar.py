@@ -86,9 +86,7 @@ class OpenJar(Task):
                     "lid_color": lid_color, **dims},
             "distractors": distractor_params,
         }
-        # the jar is welded to the world, where MuJoCo's parent-child contact filter does not apply
-        excludes = '<exclude body1="jar" body2="jar/lid"/>'
-        return TaskScene(objects=objects, params=params, extra_xml={"contact": excludes})
+        return TaskScene(objects=objects, params=params)
 
     def success(self, state: SimState, scene: TaskScene) -> bool:
         return bool(self.diagnostics(state, scene)["lid_angle_deg"] >= np.degrees(OPEN_ANGLE))

@@ -22,9 +22,9 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from omnimanip_cli.sim import scripted
+from omnimanip_cli.sim import motions, scripted
 from omnimanip_cli.sim.layout import Layout, sample_scale
-from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, add_open_cylinder, quat_z
+from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, add_open_cylinder, point_in_open_cylinder, quat_z
 from omnimanip_cli.sim.tasks._teapot import teapot, teapot_dims, teapot_extents, teapot_footprint
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
 from omnimanip_cli.sim.transforms import pose, rot_x, rot_y, rot_z
@@ -139,9 +139,9 @@ class PourTea(Task):
         T_cup = state.object_pose("cup")
         inside = 0
         for name in scene.params["tea"]["names"]:
-            p = T_cup[:3, :3].T @ (state.body_pose(name)[:3, 3] - T_cup[:3, 3])  # in the cup frame
-            if np.hypot(p[0], p[1]) < cup["inner_radius"] and cup["base"] < p[2] < cup["height"]:
-                inside += 1
+            where = point_in_open_cylinder(T_cup, state.body_pose(name)[:3, 3], cup["inner_radius"], cup["base"],
+                                           cup["height"], slack=0.0)
+            inside += where["inside"]
         return {"balls": len(scene.params["tea"]["names"]), "balls_in_cup": inside,
                 "teapot_held": state.is_grasped("teapot")}
 
@@ -153,18 +153,17 @@ class PourTea(Task):
         cup_rim = gt.part_position("cup", "rim")
         pot_path = self._pour_path(mouth_local, side, cup_rim)
         # carry the upright pot above its start pose beside the cup, then lower it there
-        T_above = _tcp_for(env, gt, pot_path[0])
+        T_above = motions.tcp_for_held(env, gt, "teapot", pot_path[0])
         T_above[2, 3] += 0.06
         scripted.move_to(env, T_above, speed=0.15, turn_speed=0.8)
-        scripted.move_to(env, _tcp_for(env, gt, pot_path[0]), speed=0.1)
-        _follow(env, gt, pot_path[1:])
+        scripted.move_to(env, motions.tcp_for_held(env, gt, "teapot", pot_path[0]), speed=0.1)
+        motions.follow_held(env, gt, "teapot", pot_path[1:])
         # the pot turns a little in the hand under its load: put the mouth back above the cup
         mouth_goal = cup_rim + np.array([0.0, side * MOUTH_BACK, MOUTH_ABOVE_RIM])
         for _ in range(2):
-            error = gt.part_position("teapot", "spout") - mouth_goal
-            scripted.move_by(env, -error, speed=0.05, settle=0.1)
+            motions.move_part_to(env, gt, "teapot", "spout", mouth_goal, speed=0.05, settle=0.1)
         scripted.wait(env, HOLD_SECONDS)
-        _follow(env, gt, pot_path[::-3])  # tilt back, three times faster
+        motions.follow_held(env, gt, "teapot", pot_path[::-3])  # tilt back, three times faster
 
     @staticmethod
     def _grasp_handle(env: SimEnvironment, gt: GroundTruth) -> float:
@@ -210,16 +209,3 @@ def _mouth_height(angle: float, mouth_z_in_pot: float) -> float:
     descent = float(np.clip((angle - lo) / (hi - lo), 0.0, 1.0))
     return start + descent * (MOUTH_ABOVE_RIM - start)
 
-
-def _follow(env: SimEnvironment, gt: GroundTruth, pot_path: list[np.ndarray]) -> None:
-    """Hold the pot along ``pot_path``, one waypoint every 20 ms."""
-    for T_pot in pot_path:
-        env.command(_tcp_for(env, gt, T_pot), scripted.CLOSED)
-        env.step(scripted.WAYPOINT_SECONDS)
-
-
-def _tcp_for(env: SimEnvironment, gt: GroundTruth, T_pot_goal: np.ndarray) -> np.ndarray:
-    """The TCP pose that puts the held pot at ``T_pot_goal``, from the grasp as it is now (closed
-    loop: the pot creeps in the hand while it tilts)."""
-    T_tcp_pot = np.linalg.inv(env.state.tcp_pose()) @ gt.object_pose("teapot")
-    return T_pot_goal @ np.linalg.inv(T_tcp_pot)

@@ -21,7 +21,6 @@ from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, SceneObject, quat_z
 from omnimanip_cli.sim.tasks._button import (
     build_button,
-    contact_excludes,
     latched_depth,
     press_depth,
     pressed_during_episode,
@@ -37,7 +36,6 @@ TARGET = "red_button"
 OTHER_COLORS = ("blue", "green", "yellow", "purple")
 # distractors must not look like the target (nothing reddish on the table but the red button)
 REDDISH = ("red", "orange", "pink")
-FINGERTIP_BELOW_TCP = 0.011  # the pads' lower edge lies half a pad height (11 mm) past the TCP
 PRESS_FRACTION = 0.9
 
 
@@ -66,8 +64,7 @@ class PressRedButton(Task):
                            "scale": scale, **dims}
         distractors, distractor_params = add_distractors(layout, rng, avoid_colors=REDDISH)
         params["distractors"] = distractor_params
-        excludes = "".join(contact_excludes(o.name) for o in objects)
-        return TaskScene(objects=[*objects, *distractors], params=params, extra_xml={"contact": excludes})
+        return TaskScene(objects=[*objects, *distractors], params=params)
 
     def success(self, state: SimState, scene: TaskScene) -> bool:
         d = self.diagnostics(state, scene)
@@ -90,7 +87,7 @@ class PressRedButton(Task):
         top = gt.part_position(TARGET, "cap/top")
         travel = gt.params["red_button"]["travel"]
         yaw = scripted.nearest_yaw(env, 0.0, np.pi / 2)
-        touch = top + [0.0, 0.0, FINGERTIP_BELOW_TCP]
+        touch = top + [0.0, 0.0, scripted.PAD_HALF_HEIGHT]  # fingertips on the cap
         scripted.set_gripper(env, scripted.CLOSED, 0.4)
         scripted.move_to(env, scripted.down_pose(touch + [0.0, 0.0, 0.10], yaw))
         scripted.move_to(env, scripted.down_pose(touch + [0.0, 0.0, 0.01], yaw), speed=0.1)
