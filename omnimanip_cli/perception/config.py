@@ -29,6 +29,9 @@ class GeometricSegmentParams(_Section):
     workspace_max: list[float] | None = Field([1.6, 1.0, 1.0], description="upper corner of that box")
     max_float_height: float = Field(0.03, gt=0, description="a cluster whose lowest point is higher than this "
                                     "above the plane does not stand on it (gripper, arm) and is skipped, m")
+    hidden_support_max_free: float = Field(0.4, ge=0, le=1, description="a floating cluster stands on the "
+                                           "plane after all when no more than this share of the space below it "
+                                           "was seen through by a camera (its lower part hidden by its top)")
     attach_distance: float = Field(0.05, ge=0, description="a floating cluster this close to an object joins it "
                                    "(an open drawer seen apart from its cabinet), m")
     drop_cut_by_border: bool = Field(True, description="skip clusters cut by the image border in every camera "

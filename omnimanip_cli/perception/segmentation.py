@@ -104,6 +104,27 @@ def skip_reason(members: np.ndarray, heights: np.ndarray, camera_index: np.ndarr
     return None
 
 
+def column_seen_free(members: np.ndarray, plane: Plane, frames: Sequence[CameraFrame], *, low: float,
+                     min_height: float, margin: float = 0.01, cell: float = 0.01) -> float:
+    """Share of the space below a cluster, down to the plane, that some camera saw through.
+
+    A lid, a tray or a cabinet seen from straight above shows only its top: the part below is hidden
+    by the top itself, so the column under it reads as occluded in every camera and the cluster may
+    stand on the plane. A gripper or a held object has the table visible beneath it. Samples outside
+    every view are unknown and count as not seen through. 1.0 when there is no column to test.
+    """
+    from omnimanip_cli.perception.completion import free_space_violations
+
+    top = low - margin
+    if top <= min_height + margin:
+        return 1.0
+    foot = members[voxel_downsample(members, cell)]
+    foot = foot - np.outer(plane.height(foot), plane.normal)  # straight down onto the plane
+    heights = np.linspace(min_height + margin, top, 4)
+    column = (foot[None, :, :] + heights[:, None, None] * plane.normal).reshape(-1, 3)
+    return float(free_space_violations(column, frames, margin).mean())
+
+
 def nearest_cluster(points: np.ndarray, clusters: list[np.ndarray], within: float) -> int | None:
     """Index of the cluster closest to ``points`` if closer than ``within``."""
     best, best_d = None, within
@@ -163,9 +184,18 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         host = nearest_cluster(pts[part], kept, params.attach_distance)
         if host is not None:
             kept[host] = np.concatenate([kept[host], pts[part]])
+            continue
+        args = (pts[part], h[part], fused.camera_index[ds][part], fused.pixels[ds][part], sizes)
+        free = column_seen_free(pts[part], plane, frames, low=float(h[part].min()), min_height=params.min_height)
+        if free <= params.hidden_support_max_free:  # seen from above only: its lower part is hidden, not absent
+            reason = skip_reason(*args, params.model_copy(update={"max_float_height": float("inf")}))
+            if reason is None:
+                kept.append(pts[part])
+                continue
         else:
-            skipped.append(skip_reason(pts[part], h[part], fused.camera_index[ds][part], fused.pixels[ds][part],
-                                       sizes, params) or f"floating cluster of {len(part)} points")
+            reason = skip_reason(*args, params)
+        skipped.append((reason or f"floating cluster of {len(part)} points") + f" ({free:.0%} of the space below "
+                       "it seen through)")
     if not kept:
         raise NothingOnPlaneError(
             f"nothing stands on the support plane (plane with {plane.inliers} points; "

@@ -29,3 +29,29 @@ def test_an_instance_seen_by_few_pixels_is_flagged(views):
     frames, _ = views
     seg = segment_scene(frames, GeometricSegmentParams(min_mask_pixels=100000))
     assert seg.instances and all(i.flagged and "pixels" in i.flagged for i in seg.instances)
+
+
+def _top_down(objects):
+    from omnimanip_cli.perception.synthetic import SceneObject, box, yaw_pose  # noqa: F401
+
+    return render_views(SyntheticScene(objects=objects), 120, 90, elevations=(89.0, 88.0), azimuths=(180.0, 0.0),
+                        distance=0.9)
+
+
+def test_a_box_seen_only_from_above_still_stands_on_the_plane():
+    from omnimanip_cli.perception.synthetic import SceneObject, box, yaw_pose
+
+    frames, _ = _top_down([SceneObject("cabinet", box(0.2, 0.16, 0.2), yaw_pose(0.55, 0.0, 0.3), (0.9, 0.9, 0.9))])
+    seg = segment_scene(frames, GeometricSegmentParams())
+    assert len(seg.instances) == 1, seg.skipped  # its walls are hidden by its top, not missing
+    assert seg.instances[0].shape.height > 0.18
+
+
+def test_a_plate_floating_over_a_visible_table_is_skipped():
+    from omnimanip_cli.perception.synthetic import SceneObject, box, cylinder, yaw_pose
+
+    plate = SceneObject("gripper", box(0.05, 0.04, 0.02), yaw_pose(0.5, 0.05, 0.0, z=0.25), (0.3, 0.3, 0.3))
+    can = SceneObject("can", cylinder(0.03, 0.1), yaw_pose(0.6, -0.05, 0.0), (0.15, 0.35, 0.85))
+    frames, _ = render_views(SyntheticScene(objects=[plate, can]), 160, 120)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    assert len(seg.instances) == 1 and any("seen through" in s for s in seg.skipped), seg.skipped
