@@ -30,6 +30,8 @@ from omnimanip_cli.sim.objects import COLORS, STIFF_CONTACT, Body, SceneObject, 
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.environment import SimEnvironment
+    from omnimanip_cli.sim.state import SimState
+    from omnimanip_cli.sim.tasks.base import TaskScene
 
 NAME = "cabinet"
 # Distractors may stand a little wider than the default workspace: the open drawer takes its middle.
@@ -153,6 +155,13 @@ def cabinet_yaw(T_cabinet: np.ndarray) -> float:
 
 def open_fraction(joint_value: float, travel: float) -> float:
     return float(joint_value / travel)
+
+
+def drawer_diagnostics(state: SimState, scene: TaskScene) -> dict[str, Any]:
+    """The drawer's opening (m), its travel and the open fraction: what both drawer predicates read."""
+    travel = scene.params[NAME]["travel"]
+    q = state.joint_value(SLIDE_JOINT)
+    return {"drawer_opening": q, "travel": travel, "open_fraction": open_fraction(q, travel)}
 
 
 def handle_grasp_pose(env: SimEnvironment, handle: np.ndarray, yaw: float) -> np.ndarray:

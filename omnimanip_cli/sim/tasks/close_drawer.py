@@ -52,9 +52,7 @@ class CloseDrawer(Task):
         return bool(self.diagnostics(state, scene)["drawer_opening"] <= CLOSED_WITHIN)
 
     def diagnostics(self, state: SimState, scene: TaskScene) -> dict[str, Any]:
-        travel = scene.params["cabinet"]["travel"]
-        q = state.joint_value(cab.SLIDE_JOINT)
-        return {"drawer_opening": q, "travel": travel, "open_fraction": cab.open_fraction(q, travel)}
+        return cab.drawer_diagnostics(state, scene)
 
     def oracle(self, env: SimEnvironment, gt: GroundTruth) -> None:
         yaw = cab.cabinet_yaw(gt.object_pose(cab.NAME))

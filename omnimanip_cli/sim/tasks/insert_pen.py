@@ -45,13 +45,16 @@ def pen(name: str, scale: float, rgba: tuple[float, ...], cap_rgba: tuple[float,
     tip_len, cap_len = 0.012 * scale, 0.035 * scale
     body_len = length - tip_len
     body = Body(name, free=True)
+    # rolling friction (condim 6): on MuJoCo 3.2 a pen lying on the table rolled off at 4 cm/s
+    rolling = {"condim": 6}
     x0 = -length / 2.0  # back end
     barrel = body_len - cap_len
     body.cylinder("barrel", r, barrel / 2.0, (x0 + cap_len + barrel / 2.0, 0, r), quat_axis_to("x"),
-                  rgba=rgba, density=900.0)
-    body.cylinder("cap", r, cap_len / 2.0, (x0 + cap_len / 2.0, 0, r), quat_axis_to("x"), rgba=cap_rgba, density=900.0)
+                  rgba=rgba, density=900.0, **rolling)
+    body.cylinder("cap", r, cap_len / 2.0, (x0 + cap_len / 2.0, 0, r), quat_axis_to("x"), rgba=cap_rgba, density=900.0,
+                  **rolling)
     body.cylinder("tip", 0.55 * r, tip_len / 2.0, (length / 2.0 - tip_len / 2.0, 0, r), quat_axis_to("x"),
-                  rgba=COLORS["grey"], density=900.0)
+                  rgba=COLORS["grey"], density=900.0, **rolling)
     body.site("tip", (length / 2.0, 0, r))
     body.site("back", (x0, 0, r))
     body.site("grasp_tip", (length / 2.0 - GRASP_INSET - tip_len * 0.5, 0, r))
