@@ -36,13 +36,15 @@ def print_table(result: dict[str, Any]) -> None:
     table = Table(title=f"perception, elevation {result['elevation']:g} deg, "
                         f"{result['image_size'][0]}x{result['image_size'][1]}")
     table.add_column("task", no_wrap=True)
-    table.add_column("n", justify="right")
+    table.add_column("ok", justify="right")
+    table.add_column("failed", justify="right")
     for _, title, _ in _COLUMNS:
         table.add_column(title, justify="right")
     rows = list(result["per_task"].items()) + [("overall", result["overall"])]
     for name, summary in rows:
-        n = f"{summary['captures'] - summary['failed']}/{summary['captures']}"
-        table.add_row(name, n, *[_fmt(summary.get(k), p) for k, _, p in _COLUMNS],
+        failures = summary.get("failures", 0)
+        n = f"{summary['captures'] - failures}/{summary['captures']}"
+        table.add_row(name, n, str(failures), *[_fmt(summary.get(k), p) for k, _, p in _COLUMNS],
                       style="bold" if name == "overall" else None)
     Console(width=160).print(table)  # wide enough that no column is cut, also in logs
 

@@ -157,20 +157,23 @@ def evaluate_case(task: str, seed: int, workdir: Path, *, elevation: float, imag
     capture(task, seed, run_root, elevation=elevation, image_size=image_size)
     seconds, error = run_perception(run_root, config)
     record: dict[str, Any] = {"task": task, "seed": seed, "elevation": elevation}
-    record.update(score_run(run_root, task))
+    if error:  # an error record: no metric of a stage that did not finish is folded into the medians
+        record.update({k: None for k in METRICS}, plan_correct=None, error=error)
+    else:
+        record.update(score_run(run_root, task))
     record["seconds"] = round(seconds, 3)
-    if error:
-        record["error"] = error
     return record
 
 
 def summarise(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """Medians of every metric and the share of correct plans."""
-    overall: dict[str, Any] = {k: median([r.get(k) for r in records]) for k in METRICS}
-    plans = [r["plan_correct"] for r in records if r.get("plan_correct") is not None]
+    """Medians of every metric over the captures that ran through, the share of correct plans among
+    them, and the failures (error records) counted apart: a failed capture is not an IoU of 0."""
+    ok = [r for r in records if not r.get("error")]
+    overall: dict[str, Any] = {k: median([r.get(k) for r in ok]) for k in METRICS}
+    plans = [r["plan_correct"] for r in ok if r.get("plan_correct") is not None]
     overall["plan_accuracy"] = float(np.mean(plans)) if plans else None
     overall["captures"] = len(records)
-    overall["failed"] = sum(1 for r in records if r.get("error"))
+    overall["failures"] = len(records) - len(ok)
     return overall
 
 

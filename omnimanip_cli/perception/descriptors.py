@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
+from omnimanip_cli.environment.protocol import CameraFrame
 from omnimanip_cli.perception.plane import Plane
+from omnimanip_cli.perception.pointcloud import voxel_downsample
 
 # (name, RGB 0..1) of the colours a person would use; the nearest in hue/lightness wins
 _HUES: list[tuple[str, float]] = [("red", 0.0), ("orange", 30.0), ("yellow", 55.0), ("green", 120.0),
@@ -23,6 +26,7 @@ class ShapeDescriptors:
     height: float
     aspect: float
     open_top: bool
+    one_sided: bool = False  # seen from one level side only: the depth extent is an estimate, not observed
 
 
 def color_name(rgb: np.ndarray) -> str:
@@ -47,10 +51,13 @@ def robust_color(colors: np.ndarray) -> np.ndarray:
     return colors[value >= np.median(value)].mean(axis=0)
 
 
-def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray | None = None) -> ShapeDescriptors:
+def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray | None = None,
+                      frames: Sequence[CameraFrame] | None = None) -> ShapeDescriptors:
     """Gravity-aligned oriented box (min-area rectangle of the footprint) and the cavity test.
 
     ``viewpoints``: (N, 3) position of the camera that saw each point, for the cavity test.
+    ``frames``: the cameras, to bound the unseen depth of an object seen from one level side only
+    (see :func:`one_sided_depth`); without them such an object keeps its visible (shell) depth.
     """
     T = plane.frame(points.mean(axis=0))
     local = (points - T[:3, 3]) @ T[:3, :3]
@@ -67,8 +74,78 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     open_top = False
     if viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02:
         open_top = inward_facing_fraction(points, viewpoints, center, plane.normal) > 0.12
-    return ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
-                            aspect=float(top / max(w, 1e-4)), open_top=bool(open_top))
+    shape = ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
+                             aspect=float(top / max(w, 1e-4)), open_top=bool(open_top))
+    if viewpoints is not None and frames:
+        deeper = one_sided_depth(points, viewpoints, plane, frames)
+        if deeper is not None:
+            view_dir, visible, depth = deeper
+            shape = _deepen(shape, points, plane, view_dir, visible, depth)
+    return shape
+
+
+LEVEL_VIEW_DEG = 15.0  # view rays flatter than this see the front of an object, not its top
+SHELL_SHARE = 0.45  # a visible depth below this share of the width is a front shell, not the object's depth
+
+
+def one_sided_depth(points: np.ndarray, viewpoints: np.ndarray, plane: Plane, frames: Sequence[CameraFrame],
+                    step: float = 0.01, margin: float = 0.01, free_share: float = 0.3
+                    ) -> tuple[np.ndarray, float, float] | None:
+    """(horizontal view direction, visible depth, estimated depth) of an object seen from one level side.
+
+    From a level camera a box shows its front face only: the visible depth is ~0 and says nothing of
+    the object. The unseen part lies behind the front, along the view; it is pushed back step by step
+    until some camera saw through the pushed copy (free space: the object cannot reach there) and is
+    at most as deep as the object is wide (a square footprint, the symmetric guess). None when the
+    object was seen from above or from several sides (its observed footprint is its depth).
+    """
+    if len(points) < 20:
+        return None
+    rays = points - viewpoints
+    rays /= np.maximum(np.linalg.norm(rays, axis=1, keepdims=True), 1e-9)
+    elevation = np.degrees(np.arcsin(np.clip(-(rays @ plane.normal), -1.0, 1.0)))
+    if np.percentile(elevation, 90) > LEVEL_VIEW_DEG:
+        return None
+    horiz = rays - np.outer(rays @ plane.normal, plane.normal)
+    horiz /= np.maximum(np.linalg.norm(horiz, axis=1, keepdims=True), 1e-9)
+    d = horiz.mean(axis=0)
+    if np.linalg.norm(d) < 0.9:  # seen along directions far apart: more than one side
+        return None
+    d /= np.linalg.norm(d)
+    across = np.cross(plane.normal, d)
+    along, side = points @ d, points @ across
+    visible = float(np.percentile(along, 97) - np.percentile(along, 3))
+    width = float(np.percentile(side, 99) - np.percentile(side, 1))
+    if width <= 0.02 or visible >= SHELL_SHARE * width:
+        return None
+    from omnimanip_cli.perception.completion import free_space_violations
+
+    front = points[voxel_downsample(points, 0.01)]
+    depth = visible
+    for k in range(1, int(np.ceil(width / step)) + 1):
+        shift = min(k * step, width)
+        if free_space_violations(front + shift * d, frames, margin).mean() > free_share:
+            break
+        depth = max(depth, shift)
+    return d, visible, float(min(max(depth, visible), width))
+
+
+def _deepen(shape: ShapeDescriptors, points: np.ndarray, plane: Plane, view_dir: np.ndarray, visible: float,
+            depth: float) -> ShapeDescriptors:
+    """The oriented box of an object seen from one side, extended behind its front to ``depth``."""
+    across = np.cross(plane.normal, view_dir)
+    along, side = points @ view_dir, points @ across
+    lo_a, hi_s, lo_s = float(np.percentile(along, 3)), float(side.max()), float(side.min())
+    width = hi_s - lo_s
+    mid = shape.center - view_dir * (shape.center @ view_dir) - across * (shape.center @ across)
+    center = mid + view_dir * (lo_a + depth / 2.0) + across * (lo_s + width / 2.0)
+    if depth >= width:
+        extents, axes = np.array([depth, width, shape.height]), np.stack([view_dir, -across, plane.normal], axis=1)
+    else:
+        extents, axes = np.array([width, depth, shape.height]), np.stack([across, view_dir, plane.normal], axis=1)
+    extents = np.maximum(extents, 1e-4)
+    return ShapeDescriptors(center=center, extents=extents, axes=axes, height=shape.height,
+                            aspect=float(shape.height / extents[0]), open_top=shape.open_top, one_sided=True)
 
 
 def view_oriented_normals(points: np.ndarray, viewpoints: np.ndarray, radius: float = 0.01) -> np.ndarray:

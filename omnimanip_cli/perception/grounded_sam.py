@@ -152,7 +152,7 @@ def lift_masks(frames: Sequence[CameraFrame], masks: np.ndarray, phrases: list[s
     for iid, name in names.items():
         p, c, v = instance_cloud(fused, frames, labels, iid)
         pixels = {cam: int((lab == iid).sum()) for cam, lab in labels.items()}
-        instances.append(describe(iid, p, c, v, plane, pixels, geo.voxel_size, label=name))
+        instances.append(describe(iid, p, c, v, plane, pixels, geo.voxel_size, label=name, frames=frames))
     return SceneSegmentation(plane=plane, instances=instances, labels=labels, skipped=skipped)
 
 

@@ -52,10 +52,14 @@ def instance_cloud(fused: FusedCloud, frames: Sequence[CameraFrame], labels: dic
 
 
 def describe(iid: int, points: np.ndarray, colors: np.ndarray, viewpoints: np.ndarray, plane: Plane,
-             pixels: dict[str, int], voxel: float, label: str | None = None) -> SegmentedInstance:
-    """Descriptors of one instance from its fused points (downsampled for the normal estimate)."""
+             pixels: dict[str, int], voxel: float, label: str | None = None,
+             frames: Sequence[CameraFrame] | None = None) -> SegmentedInstance:
+    """Descriptors of one instance from its fused points (downsampled for the normal estimate).
+
+    With ``frames``, an instance seen from one level side only gets its unseen depth estimated and
+    bounded by free space (``shape.one_sided``: its depth extent is partly a guess)."""
     sub = voxel_downsample(points, voxel / 2.0)
-    shape = shape_descriptors(points[sub], plane, viewpoints[sub])
+    shape = shape_descriptors(points[sub], plane, viewpoints[sub], frames)
     rgb = robust_color(colors)
     return SegmentedInstance(id=iid, points=points, colors=colors, viewpoints=viewpoints, shape=shape,
                              mean_color=colors.mean(axis=0), color_name=color_name(rgb), pixels=pixels,
@@ -214,7 +218,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     for iid in range(1, len(kept) + 1):
         p, c, v = instance_cloud(fused, frames, labels, iid)
         pixels = {name: int((lab == iid).sum()) for name, lab in labels.items()}
-        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size)
+        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames)
         if max(pixels.values()) < params.min_mask_pixels:
             inst.flagged = (f"seen by at most {max(pixels.values())} pixels in any camera "
                             f"(min_mask_pixels={params.min_mask_pixels})")

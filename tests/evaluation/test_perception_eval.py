@@ -14,11 +14,13 @@ def test_parse_seeds():
         parse_seeds("5-2")
 
 
-def test_summary_takes_medians_and_plan_accuracy():
+def test_summary_takes_medians_and_plan_accuracy_and_counts_failures_apart():
     records = [{"mask_iou": 0.9, "plan_correct": True}, {"mask_iou": 0.7, "plan_correct": False},
-               {"mask_iou": None, "plan_correct": None, "error": "x"}]
+               {"mask_iou": None, "plan_correct": None, "error": "x"},
+               {"mask_iou": 0.0, "plan_correct": False, "error": "segment: no object matches"}]
     s = summarise(records)
-    assert s["mask_iou"] == pytest.approx(0.8) and s["plan_accuracy"] == 0.5 and s["failed"] == 1
+    assert s["mask_iou"] == pytest.approx(0.8) and s["plan_accuracy"] == 0.5
+    assert s["failures"] == 2 and s["captures"] == 4
 
 
 def test_one_capture_end_to_end(tmp_path):

@@ -28,3 +28,18 @@ def test_shape_descriptors_of_the_demo_objects(segmentation, views, scene):
     assert np.allclose(can.shape.extents, [0.06, 0.06, 0.10], atol=0.006)
     assert abs(can.shape.aspect - 0.10 / 0.06) < 0.15
     assert (block.color_name, can.color_name) == ("red", "blue")
+
+
+def test_a_box_seen_from_one_level_side_gets_a_depth_not_its_front_shell():
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import SceneObject, SyntheticScene, box, cylinder, render_views, yaw_pose
+
+    cab = SceneObject("cabinet", box(0.2, 0.2, 0.2), yaw_pose(0.65, 0.0, 0.0), (0.9, 0.9, 0.9))
+    can = SceneObject("can", cylinder(0.03, 0.1), yaw_pose(0.45, -0.15, 0.0), (0.15, 0.35, 0.85))
+    frames, _ = render_views(SyntheticScene(objects=[cab, can]), 200, 150, elevations=(8.0,), azimuths=(180.0,),
+                             distance=0.9)  # the camera is lower than the box: its front only
+    seg = segment_scene(frames, GeometricSegmentParams())
+    cabinet = max(seg.instances, key=lambda i: i.shape.height)
+    assert cabinet.shape.one_sided and 0.15 <= cabinet.shape.extents[1] <= 0.21, cabinet.shape.extents
+    assert abs(cabinet.shape.center[0] - 0.65) < 0.04  # the box is centred behind its front, not on it
