@@ -19,10 +19,11 @@ from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.backends import get_backend, register
 from omnimanip_cli.environment.protocol import Observation
 from omnimanip_cli.perception.errors import PerceptionError
-from omnimanip_cli.perception.marks import draw_marks, mark_color
 from omnimanip_cli.perception.masks import bbox_xyxy
 from omnimanip_cli.perception.segmentation import SceneSegmentation, segment_scene
-from omnimanip_cli.stages.base import NotBuiltError, Stage, StageContext, StageFailed
+from omnimanip_cli.reasoning.decompose import plan_task
+from omnimanip_cli.reasoning.visual.marks import draw_set_of_marks, mark_color
+from omnimanip_cli.stages.base import Stage, StageContext, StageFailed
 from omnimanip_cli.viz.recorder import Recorder
 
 
@@ -71,13 +72,6 @@ def instances_artifact(seg: SceneSegmentation, backend: str) -> InstancesArtifac
 def decompose(ctx: StageContext, instruction: str, instances: InstancesArtifact,
               marked: dict[str, np.ndarray]) -> TaskPlanArtifact:
     """Ask the configured reasoner for the task's objects and stages (paper 3.1)."""
-    try:
-        from omnimanip_cli.reasoning.decompose import plan_task
-    except ModuleNotFoundError as e:
-        if e.name != "omnimanip_cli.reasoning.decompose":
-            raise
-        raise NotBuiltError("segment: task decomposition is not built yet (omnimanip_cli.reasoning.decompose "
-                            "is missing); instances and masks were computed but no task_plan.json") from e
     return plan_task(ctx.config.reasoner, ctx.run.reasoner_dir, instruction, instances, marked)
 
 
@@ -100,7 +94,7 @@ class SegmentStage(Stage):
         for cam, frame in obs.cameras.items():
             labels = seg.labels[cam].astype(np.int32)
             write_npz_atomic(ctx.out / f"masks_{cam}.npz", labels=labels)
-            marked[cam] = draw_marks(frame.rgb, labels, ids)
+            marked[cam] = draw_set_of_marks(frame.rgb, labels, ids)[0]
             write_png_atomic(ctx.out / f"marked_{cam}.png", marked[cam])
         write_artifact(ctx.out / "instances.json", artifact)
         ctx.progress(f"segment: {len(ids)} instance(s); asking the {ctx.config.reasoner.backend} reasoner")

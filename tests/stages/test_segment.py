@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -16,10 +15,8 @@ from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.config import RunConfig
 from omnimanip_cli.environment.protocol import Observation
 from omnimanip_cli.perception.synthetic import SyntheticScene, demo_observation, render_views
-from omnimanip_cli.stages.base import NotBuiltError, StageContext, StageFailed
+from omnimanip_cli.stages.base import StageContext, StageFailed
 from omnimanip_cli.stages.segment import STAGE
-
-HAS_DECOMPOSE = importlib.util.find_spec("omnimanip_cli.reasoning.decompose") is not None
 
 
 def synthetic_run(root: Path, seed: int = 0) -> RunDir:
@@ -36,13 +33,9 @@ def run_segment(run: RunDir, out: Path, config: RunConfig | None = None) -> None
 def test_segment_writes_instances_masks_marks_and_plan(tmp_path: Path) -> None:
     run = synthetic_run(tmp_path / "run")
     out = tmp_path / "run" / "segment"
-    if HAS_DECOMPOSE:
-        run_segment(run, out)
-        plan = read_artifact(out / "task_plan.json", TaskPlanArtifact)
-        assert any(o.label == "cup" for o in plan.objects)
-    else:  # the reasoner's plan_task is another engineer's; everything before it must be there
-        with pytest.raises(NotBuiltError, match="decompose"):
-            run_segment(run, out)
+    run_segment(run, out)
+    plan = read_artifact(out / "task_plan.json", TaskPlanArtifact)
+    assert any(o.label == "cup" for o in plan.objects)
     inst = read_artifact(out / "instances.json", InstancesArtifact)
     assert inst.backend == "geometric" and len(inst.instances) == 3 and inst.plane is not None
     for cam in ("cam0", "cam1"):
@@ -51,7 +44,7 @@ def test_segment_writes_instances_masks_marks_and_plan(tmp_path: Path) -> None:
         assert read_image(out / f"marked_{cam}.png").shape == (120, 160, 3)
     for i in inst.instances:
         assert i.masks and i.point_count > 0 and i.color_name
-        assert all(a <= b for a, b in zip(i.bbox_min, i.bbox_max))
+        assert all(a <= b for a, b in zip(i.bbox_min, i.bbox_max, strict=True))
 
 
 def test_nothing_on_the_table_fails_the_stage(tmp_path: Path) -> None:
@@ -71,14 +64,10 @@ def test_oracle_without_sim_ground_truth_is_bad_input(tmp_path: Path) -> None:
 
 
 def test_log_writes_masks_and_marks(tmp_path: Path) -> None:
-    pytest.importorskip("rerun")
     from omnimanip_cli.viz.recorder import Recorder, recording_entity_paths
 
     run = synthetic_run(tmp_path / "run")
-    try:
-        run_segment(run, run.stage_dir("segment"))
-    except NotBuiltError:
-        pass
+    run_segment(run, run.stage_dir("segment"))
     rec = Recorder(tmp_path / "rec.rrd")
     STAGE.log(run, rec)
     rec.close()

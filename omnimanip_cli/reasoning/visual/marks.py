@@ -14,6 +14,11 @@ PALETTE: tuple[tuple[int, int, int], ...] = (
 )
 
 
+def mark_color(instance_id: int) -> tuple[int, int, int]:
+    """The RGB colour instance ``instance_id`` is outlined in (also used for it in rerun)."""
+    return PALETTE[instance_id % len(PALETTE)]
+
+
 def mark_position(mask: np.ndarray) -> tuple[int, int]:
     """The mask's centroid (u, v); for a shape whose centroid falls outside it (a ring, an L), the
     interior pixel farthest from the boundary, so the number always sits on its object."""
@@ -41,12 +46,12 @@ def draw_set_of_marks(image: np.ndarray, labels: np.ndarray, ids: list[int] | No
     for i in ids:
         mask = (labels == i).astype(np.uint8)
         contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-        cv2.drawContours(out, contours, -1, PALETTE[i % len(PALETTE)], outline_px)
+        cv2.drawContours(out, contours, -1, mark_color(i), outline_px)
         positions[i] = mark_position(mask.astype(bool))
     scale = text_scale_for(max(12.0, image.shape[0] / 20.0))
     for i, (u, v) in positions.items():
         (w, h), _ = cv2.getTextSize(str(i), cv2.FONT_HERSHEY_SIMPLEX, scale, 1)
         pad = 3
         cv2.rectangle(out, (u - w // 2 - pad, v - h // 2 - pad), (u + w // 2 + pad, v + h // 2 + pad), (0, 0, 0), -1)
-        put_centered_text(out, str(i), (u, v), scale, color=PALETTE[i % len(PALETTE)])
+        put_centered_text(out, str(i), (u, v), scale, color=mark_color(i))
     return out, positions
