@@ -1,4 +1,9 @@
-"""Hand-built InstancesArtifact fixtures: plausible segment descriptors of the twelve task scenes."""
+"""Hand-built InstancesArtifact fixtures: segment descriptors of the twelve task scenes.
+
+Sizes are what the geometric segmenter measures on the simulated suite at 45 degrees elevation
+(typical values over seeds 100-109, written out by hand): partial single-view clouds, so a cabinet
+with its drawer out is longer and looks open-topped, a laptop or hammer may show an open top, and a
+cavity's far wall is lost (the recycling bin measures 9 cm tall)."""
 
 from __future__ import annotations
 
@@ -7,9 +12,32 @@ from omnimanip_cli.artifacts.models import Instance, InstancesArtifact
 DISTRACTORS = {
     "block": ((0.05, 0.04, 0.05), False),
     "can": ((0.06, 0.06, 0.10), False),
-    "ball": ((0.056, 0.056, 0.056), False),
-    "bottle": ((0.05, 0.05, 0.16), False),
+    "ball": ((0.055, 0.05, 0.056), False),
+    "bottle": ((0.05, 0.045, 0.16), False),
     "bowl": ((0.10, 0.10, 0.04), True),
+}
+# measured task objects (45 deg): extents (long, short, height), open top
+MEASURED = {
+    "teapot": ((0.20, 0.10, 0.13), False),
+    "teapot without lid": ((0.20, 0.10, 0.13), True),
+    "wide cup": ((0.10, 0.10, 0.065), True),       # pour_tea
+    "mug": ((0.08, 0.06, 0.09), True),             # pick_cup_on_dish (handle lengthens it)
+    "dish": ((0.16, 0.16, 0.021), True),           # its rim reads as an open top
+    "vase": ((0.065, 0.065, 0.12), True),
+    "flower": ((0.24, 0.03, 0.035), False),
+    "flower stem": ((0.213, 0.008, 0.023), False),  # the head segmented apart
+    "pen": ((0.15, 0.014, 0.014), False),
+    "holder": ((0.038, 0.037, 0.085), True),
+    "battery": ((0.053, 0.026, 0.017), False),
+    "bin": ((0.17, 0.15, 0.09), True),
+    "lid": ((0.085, 0.085, 0.04), False),
+    "cabinet": ((0.35, 0.28, 0.20), False),
+    "cabinet, drawer out": ((0.55, 0.30, 0.22), True),
+    "hammer": ((0.22, 0.08, 0.03), False),
+    "hammer handle": ((0.173, 0.022, 0.016), False),  # the head segmented apart
+    "button": ((0.08, 0.078, 0.058), False),
+    "laptop": ((0.32, 0.30, 0.23), True),
+    "jar": ((0.09, 0.088, 0.15), False),
 }
 
 
@@ -31,6 +59,11 @@ def distractor(iid: int, kind: str, color: str, xy: tuple[float, float]) -> Inst
     return instance(iid, extents, color, open_top, xy)
 
 
+def measured(iid: int, kind: str, color: str, xy: tuple[float, float] = (0.5, 0.0), z0: float = 0.0) -> Instance:
+    extents, open_top = MEASURED[kind]
+    return instance(iid, extents, color, open_top, xy, z0)
+
+
 def scene(*instances: Instance) -> InstancesArtifact:
     return InstancesArtifact(backend="test", instances=list(instances))
 
@@ -46,78 +79,77 @@ def task_scenes() -> dict[str, tuple[str, InstancesArtifact, list[tuple], dict[s
     out["pour_tea"] = (
         "pour tea into the cup",
         # sizes as the suite builds them (sim/tasks/pour_tea at seed 0): a wide cup beside a bowl
-        scene(distractor(1, "bowl", "green", p[0]), instance(2, (0.21, 0.10, 0.15), "white", False, p[1]),
-              instance(3, (0.093, 0.093, 0.061), "blue", True, p[2]), distractor(4, "can", "red", p[3])),
+        scene(distractor(1, "bowl", "green", p[0]), measured(2, "teapot", "white", p[1]),
+              measured(3, "wide cup", "blue", p[2]), distractor(4, "can", "red", p[3])),
         [("grasp", None, "teapot", "handle"), ("pour", "teapot", "cup", None)],
         {"teapot": 2, "cup": 3})
     out["insert_flower"] = (
         "insert the flower into the vase",
-        scene(instance(1, (0.09, 0.09, 0.20), "blue", True, p[0]), distractor(2, "bottle", "green", p[1]),
-              instance(3, (0.22, 0.05, 0.04), "red", False, p[2])),
+        scene(measured(1, "vase", "blue", p[0]), distractor(2, "bottle", "green", p[1]),
+              measured(3, "flower", "red", p[2])),
         [("grasp", None, "flower", "stem"), ("insert", "flower", "vase", None)],
         {"flower": 3, "vase": 1})
     out["insert_pen"] = (
         "insert the pen into the holder",
-        scene(instance(1, (0.14, 0.012, 0.012), "dark", False, p[0]), distractor(2, "can", "red", p[1]),
-              instance(3, (0.035, 0.035, 0.079), "grey", True, p[2]), distractor(4, "bowl", "yellow", p[3])),
+        scene(measured(1, "pen", "dark", p[0]), distractor(2, "can", "red", p[1]),
+              measured(3, "holder", "grey", p[2]), distractor(4, "bowl", "yellow", p[3])),
         [("grasp", None, "pen", None), ("insert", "pen", "holder", None)],
         {"pen": 1, "holder": 3})
     out["recycle_battery"] = (
         "recycle the battery",
-        scene(distractor(1, "can", "red", p[0]), instance(2, (0.05, 0.016, 0.016), "green", False, p[1]),
-              distractor(3, "block", "yellow", p[2]), instance(4, (0.20, 0.15, 0.16), "blue", True, p[3])),
+        scene(distractor(1, "can", "red", p[0]), measured(2, "battery", "green", p[1]),
+              distractor(3, "block", "yellow", p[2]), measured(4, "bin", "blue", p[3])),
         [("grasp", None, "battery", None), ("place", "battery", "recycling bin", None)],
         {"battery": 2, "recycling bin": 4})
-    dish = instance(2, (0.16, 0.16, 0.018), "blue", False, p[1])
+    dish = measured(2, "dish", "blue", p[1])
     out["pick_cup_on_dish"] = (
         "pick up the cup on the dish",
         # two cups: only the one standing on the dish is the task's
-        scene(instance(1, (0.085, 0.06, 0.08), "white", True, p[0]), dish,
-              instance(3, (0.085, 0.06, 0.08), "white", True, p[1], z0=0.018), distractor(4, "ball", "red", p[3])),
+        scene(measured(1, "mug", "white", p[0]), dish,
+              measured(3, "mug", "white", p[1], z0=0.018), distractor(4, "ball", "red", p[3])),
         [("grasp", None, "cup", None), ("lift", "cup", "dish", None)],
         {"cup": 3, "dish": 2})
     out["fit_lid"] = (
         "fit the lid onto the teapot",
-        scene(instance(1, (0.20, 0.12, 0.13), "white", True, p[0]),
-              instance(2, (0.08, 0.08, 0.03), "white", False, p[1]),
+        scene(measured(1, "teapot without lid", "white", p[0]),
+              measured(2, "lid", "white", p[1]),
               distractor(3, "bowl", "teal", p[2])),
         [("grasp", None, "lid", "knob"), ("fit", "lid", "teapot", None)],
         {"lid": 2, "teapot": 1})
-    cabinet = (0.30, 0.25, 0.22)
     out["open_drawer"] = (
         "open the drawer",
-        scene(distractor(1, "ball", "red", p[0]), instance(2, cabinet, "brown", False, p[1])),
+        scene(distractor(1, "ball", "red", p[0]), measured(2, "cabinet", "grey", p[1])),
         [("grasp", None, "drawer", "handle"), ("pull", None, "drawer", "handle")],
         {"drawer": 2})
     out["close_drawer"] = (
         "close the drawer",
-        scene(instance(1, cabinet, "brown", False, p[1]), distractor(2, "block", "green", p[0]),
+        scene(measured(1, "cabinet, drawer out", "grey", p[1]), distractor(2, "block", "green", p[0]),
               distractor(3, "can", "blue", p[2])),
         [("push", None, "drawer", "handle")],
         {"drawer": 1})
     out["hammer_button"] = (
         "hammer the button",
-        scene(instance(1, (0.07, 0.07, 0.04), "red", False, p[0]),
-              instance(2, (0.25, 0.08, 0.03), "brown", False, p[1]),
+        scene(measured(1, "button", "red", p[0]),
+              measured(2, "hammer", "brown", p[1]),
               distractor(3, "bottle", "purple", p[2])),
         [("grasp", None, "hammer", "handle"), ("hammer", "hammer", "button", None)],
         {"hammer": 2, "button": 1})
     out["press_red_button"] = (
         "press the red button",
         # a red ball too: colour alone does not make a button
-        scene(instance(1, (0.09, 0.09, 0.063), "purple", False, p[0]),
-              instance(2, (0.074, 0.074, 0.055), "red", False, p[1]),
+        scene(measured(1, "button", "purple", p[0]),
+              measured(2, "button", "red", p[1]),
               distractor(3, "ball", "red", p[2])),
         [("press", None, "red button", "top")],
         {"red button": 2})
     out["close_laptop"] = (
         "close the lid of the laptop",
-        scene(distractor(1, "can", "green", p[0]), instance(2, (0.32, 0.24, 0.22), "grey", False, p[1])),
+        scene(distractor(1, "can", "green", p[0]), measured(2, "laptop", "grey", p[1])),
         [("push", None, "laptop", "lid")],
         {"laptop": 2})
     out["open_jar"] = (
         "open the jar",
-        scene(distractor(1, "can", "red", p[0]), instance(2, (0.09, 0.09, 0.12), "orange", False, p[1]),
+        scene(distractor(1, "can", "red", p[0]), measured(2, "jar", "orange", p[1]),
               distractor(3, "block", "blue", p[2])),
         [("grasp", None, "jar", "lid"), ("rotate", None, "jar", "lid")],
         {"jar": 2})

@@ -12,7 +12,7 @@ from omnimanip_cli.reasoning.errors import NotBuiltReasonerError, ObjectNotFound
 from omnimanip_cli.reasoning.factory import make_reasoner
 from omnimanip_cli.reasoning.types import CheckConstraintRequest, StageRef
 from omnimanip_cli.stages.base import StageFailed
-from tests.reasoning.scenes import distractor, instance, scene, task_scenes
+from tests.reasoning.scenes import distractor, instance, measured, scene, task_scenes
 
 TASKS = task_scenes()
 RULES = ReasonerConfig(backend="rules")
@@ -42,8 +42,7 @@ def test_roles_follow_the_stages(tmp_path: Path) -> None:
 @pytest.mark.parametrize("red_id", [1, 2])
 def test_red_button_chosen_by_colour(red_id: int, tmp_path: Path) -> None:
     other = 3 - red_id
-    instances = scene(instance(red_id, (0.07, 0.07, 0.04), "red", False, (0.5, 0.1)),
-                      instance(other, (0.07, 0.07, 0.04), "blue", False, (0.5, -0.1)))
+    instances = scene(measured(red_id, "button", "red", (0.5, 0.1)), measured(other, "button", "blue", (0.5, -0.1)))
     plan = plan_task(RULES, tmp_path, "press the red button", instances, {})
     assert [(o.label, o.instance_id) for o in plan.objects] == [("red button", red_id)]
     assert plan.obstacles == [other]
@@ -51,14 +50,13 @@ def test_red_button_chosen_by_colour(red_id: int, tmp_path: Path) -> None:
 
 def test_a_relation_picks_but_never_rejects(tmp_path: Path) -> None:
     # one cup beside (not on) the dish, as a noisy cloud may look: still the cup of the task
-    instances = scene(instance(1, (0.085, 0.06, 0.08), "white", True, (0.4, 0.2)),
-                      instance(2, (0.16, 0.16, 0.018), "blue", False, (0.5, -0.1)))
+    instances = scene(measured(1, "mug", "white", (0.4, 0.2)), measured(2, "dish", "blue", (0.5, -0.1)))
     plan = plan_task(RULES, tmp_path, "pick up the cup on the dish", instances, {})
     assert {o.label: o.instance_id for o in plan.objects} == {"cup": 1, "dish": 2}
 
 
 def test_colour_synonym_and_missing_colour(tmp_path: Path) -> None:
-    instances = scene(instance(1, (0.07, 0.07, 0.04), "grey", False), instance(2, (0.07, 0.07, 0.04), "blue", False))
+    instances = scene(measured(1, "button", "grey"), measured(2, "button", "blue", (0.5, 0.2)))
     plan = plan_task(RULES, tmp_path, "Press the gray button.", instances, {})
     assert plan.objects[0].instance_id == 1
     with pytest.raises(ObjectNotFound, match="green button"):
@@ -83,7 +81,7 @@ def test_unknown_object_word_is_named(tmp_path: Path) -> None:
 
 def test_missing_noun_says_which(tmp_path: Path) -> None:
     # the flower scene without its vase
-    instances = scene(instance(3, (0.22, 0.05, 0.04), "red", False, (0.5, 0.0)),
+    instances = scene(measured(3, "flower", "red", (0.5, 0.0)),
                       distractor(2, "bottle", "green", (0.4, 0.2)))
     with pytest.raises(ObjectNotFound) as e:
         plan_task(RULES, tmp_path, "insert the flower into the vase", instances, {})

@@ -2,10 +2,15 @@
 
 Cost of a noun for an instance (0 = fits everything the vocabulary expects):
 - per extent (long, short, height) and for the aspect ratio: log-ratio outside the expected range,
-  in units of a factor 1.5 (a cup 1.5x taller than the tallest cup expected costs 1), plus up to
+  in units of a factor 1.2 (a cup 1.2x taller than the tallest cup expected costs 1), plus up to
   TYPICAL_COST inside it, growing from the range's (geometric) centre: breaks ties between nouns
-  whose ranges overlap (a can also fits the jar's range, but at its edge);
-- open top differing from the expectation: OPEN_TOP_COST; a named colour not matching: COLOUR_COST;
+  whose ranges overlap (a can also fits the jar's range, but at its edge). A short extent below its
+  range counts SHORT_UNDER_WEIGHT as much: one view truncates an object's depth, never inflates it;
+- a cavity seen where the noun has none: OPEN_TOP_COST; no cavity seen where the noun has one:
+  OPEN_MISSED_COST (as strong: it is what tells a cup from a can); a named colour not matching: COLOUR_COST;
+- explained away: when another noun of the vocabulary fits the instance better by more than
+  RIVAL_GAP, the excess counts again (a block is a block before it is a small, closed cup). The
+  vocabulary names the suite's distractors (block, can, ball, bottle, bowl) for this;
 - a label segment already knows (oracle, grounded_sam): 0 if it names the noun, LABEL_COST if not;
 - a relation (``on``): RELATION_COST when the instance does not stand on its anchor.
 Nouns without relations are assigned first (scipy's linear_sum_assignment), then the related ones.
@@ -26,9 +31,12 @@ from omnimanip_cli.reasoning.rules.knowledge import Knowledge, NounSpec
 from omnimanip_cli.reasoning.rules.parse import NounPhrase
 from omnimanip_cli.reasoning.types import ObjectCandidate
 
-RANGE_UNIT = math.log(1.5)
+RANGE_UNIT = math.log(1.2)  # ranges cover what segment measures over the suite's seeds: step out firmly
 TYPICAL_COST = 0.25
-OPEN_TOP_COST = 1.5  # an open top is the strongest shape cue for containers
+OPEN_TOP_COST = 1.5  # a cavity seen on a noun expected closed: the strongest shape cue
+OPEN_MISSED_COST = 1.5  # no cavity seen on a noun expected open: as strong (what tells a cup from a can)
+SHORT_UNDER_WEIGHT = 0.35  # a single view truncates depth: a short extent below range is weak evidence
+RIVAL_GAP = 0.5  # at 45 deg the true noun trails the best other noun by at most 0.3 (tuning seeds)
 COLOUR_COST = 4.0
 LABEL_COST = 2.0
 FLAGGED_COST = 0.5
@@ -43,23 +51,42 @@ class Match:
     cost: float
 
 
-def _outside(value: float, lo: float, hi: float) -> float:
+def _outside(value: float, lo: float, hi: float, under_weight: float = 1.0) -> float:
     value = max(value, 1e-4)
-    outside = max(0.0, math.log(lo / value), math.log(value / hi)) / RANGE_UNIT
+    outside = max(0.0, under_weight * math.log(lo / value), math.log(value / hi)) / RANGE_UNIT
     half_width = max(0.5 * math.log(hi / lo), 1e-6)
     off_centre = min(1.0, abs(math.log(value / math.sqrt(lo * hi))) / half_width)
     return outside + TYPICAL_COST * off_centre
 
 
-def descriptor_cost(spec: NounSpec, colour: str | None, c: ObjectCandidate, kb: Knowledge) -> float:
+def shape_cost(spec: NounSpec, c: ObjectCandidate) -> float:
+    """How well the instance's extents, aspect and open top fit the noun (colour and label aside)."""
+    e = spec.extents
+    cost = (_outside(c.extents[0], *e.long) + _outside(c.extents[1], *e.short, SHORT_UNDER_WEIGHT)
+            + _outside(c.extents[2], *e.height) + _outside(c.aspect, *spec.aspect))
+    if spec.open_top is not None and spec.open_top != c.open_top:
+        cost += OPEN_TOP_COST if c.open_top else OPEN_MISSED_COST
+    return cost
+
+
+def rival(spec: NounSpec, c: ObjectCandidate, kb: Knowledge, exclude: tuple[str, ...] = ()) -> tuple[float, str]:
+    """The explained-away excess of ``spec`` on ``c`` and the noun that explains ``c`` best instead."""
+    own = shape_cost(spec, c)
+    others = [(shape_cost(s, c), n) for n, s in kb.vocabulary.nouns.items() if n != spec.name and n not in exclude]
+    if not others:
+        return 0.0, ""
+    best, noun = min(others)
+    return max(0.0, own - best - RIVAL_GAP), noun
+
+
+def descriptor_cost(spec: NounSpec, colour: str | None, c: ObjectCandidate, kb: Knowledge,
+                    exclude: tuple[str, ...] = ()) -> float:
+    """Shape cost plus the explained-away excess, colour and flag; a known label decides alone.
+    ``exclude``: nouns that are no rivals (the other nouns a substance names)."""
     if c.label:
         known = c.label.lower().strip()
         return 0.0 if known == spec.name or known in spec.synonyms else LABEL_COST
-    e = spec.extents
-    cost = (_outside(c.extents[0], *e.long) + _outside(c.extents[1], *e.short)
-            + _outside(c.extents[2], *e.height) + _outside(c.aspect, *spec.aspect))
-    if spec.open_top is not None and spec.open_top != c.open_top:
-        cost += OPEN_TOP_COST
+    cost = shape_cost(spec, c) + rival(spec, c, kb, exclude)[0]
     if colour is not None and kb.colour_of(c.color_name.lower()) != colour:
         cost += COLOUR_COST
     if c.flagged:
@@ -76,12 +103,19 @@ def stands_on(c: ObjectCandidate, support: ObjectCandidate) -> bool:
 
 def _phrase_cost(phrase: NounPhrase, c: ObjectCandidate, kb: Knowledge) -> tuple[float, str]:
     """Lowest cost over the phrase's candidate nouns (a substance names several) and the noun chosen."""
-    return min((descriptor_cost(kb.noun(n), phrase.colour, c, kb), n) for n in phrase.nouns)
+    return min((descriptor_cost(kb.noun(n), phrase.colour, c, kb, phrase.nouns), n) for n in phrase.nouns)
 
 
 def _describe(c: ObjectCandidate) -> str:
     ext = "x".join(f"{v * 100:.0f}" for v in c.extents)
     return f"#{c.mark} ({c.color_name}, {ext} cm{', open top' if c.open_top else ''})"
+
+
+def _looks_like(phrase: NounPhrase, c: ObjectCandidate, kb: Knowledge) -> str:
+    if c.label:
+        return ""
+    excess, noun = min(rival(kb.noun(n), c, kb, phrase.nouns) for n in phrase.nouns)
+    return f", which looks more like a {noun}" if excess > 0 else ""
 
 
 def assign_slots(slots: dict[str, NounPhrase], candidates: list[ObjectCandidate], kb: Knowledge,
@@ -115,7 +149,8 @@ def assign_slots(slots: dict[str, NounPhrase], candidates: list[ObjectCandidate]
             if j is None or cost[i, j] > max_cost:
                 best = int(np.argmin(np.where(np.isfinite(cost[i]), cost[i], 1e9))) if free else None
                 hint = (f"; closest instance {_describe(free[best])} costs {cost[i, best]:.2f} "
-                        f"(limit {max_cost:g})" if best is not None else "; no instance is left for it")
+                        f"(limit {max_cost:g}){_looks_like(phrase, free[best], kb)}" if best is not None
+                        else "; no instance is left for it")
                 raise ObjectNotFound(phrase.text, f"no object in the scene matches {phrase.text!r} "
                                      f"(instances: {', '.join(_describe(c) for c in candidates) or 'none'}){hint}")
             matches[slot] = Match(slot, nouns[(i, j)], free[j].mark, float(cost[i, j]))

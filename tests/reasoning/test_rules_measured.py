@@ -1,0 +1,93 @@
+"""Rules matching on descriptors as the geometric segmenter measures them: robust for the right object
+against the suite's distractors, and an honest "not in the scene" when the named object is absent."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from omnimanip_cli.reasoning.config import ReasonerConfig
+from omnimanip_cli.reasoning.decompose import plan_task
+from omnimanip_cli.reasoning.errors import ObjectNotFound
+from tests.reasoning.scenes import DISTRACTORS, distractor, measured, scene, task_scenes
+
+RULES = ReasonerConfig(backend="rules")
+TASKS = task_scenes()
+COLOURS = ["red", "green", "blue", "yellow", "white", "dark", "grey", "purple"]
+SPOTS = [(0.30, -0.30), (0.30, 0.30), (0.70, -0.30), (0.70, 0.30), (0.25, 0.0), (0.75, 0.0), (0.5, 0.35),
+         (0.5, -0.35)]
+
+
+def _with_every_distractor(instances, colour_shift: int = 0):
+    """The scene plus one of each distractor kind (fresh ids, their own spots)."""
+    out = list(instances.instances)
+    next_id = max(i.id for i in out) + 1
+    for k, kind in enumerate(DISTRACTORS):
+        out.append(distractor(next_id + k, kind, COLOURS[(k + colour_shift) % len(COLOURS)], SPOTS[k]))
+    return scene(*out)
+
+
+@pytest.mark.parametrize("shift", [0, 3])
+@pytest.mark.parametrize("task", sorted(TASKS))
+def test_right_objects_win_against_every_distractor(task: str, shift: int, tmp_path: Path) -> None:
+    instruction, instances, stages, objects = TASKS[task]
+    plan = plan_task(RULES, tmp_path, instruction, _with_every_distractor(instances, shift), {})
+    assert [(s.action, s.active, s.passive, s.part) for s in plan.stages] == stages
+    assert {o.label: o.instance_id for o in plan.objects} == objects
+
+
+@pytest.mark.parametrize(("instruction", "kind", "label"), [
+    ("close the drawer", "cabinet, drawer out", "drawer"),   # 55 cm long and open-topped with the drawer out
+    ("open the drawer", "cabinet", "drawer"),
+    ("close the lid of the laptop", "laptop", "laptop"),     # the gap under the lid reads as an open top
+    ("insert the flower into the vase", "flower stem", "flower"),  # head segmented apart: a 8 mm stem
+    ("hammer the button", "hammer handle", "hammer"),        # head segmented apart
+])
+def test_partial_measurements_still_match(instruction: str, kind: str, label: str, tmp_path: Path) -> None:
+    others = {"insert the flower into the vase": [measured(2, "vase", "blue", (0.4, 0.2))],
+              "hammer the button": [measured(2, "button", "red", (0.4, 0.2))]}.get(instruction, [])
+    instances = scene(measured(1, kind, "grey"), *others, distractor(9, "ball", "red", (0.3, -0.2)),
+                      distractor(8, "bowl", "dark", (0.6, 0.25)))
+    plan = plan_task(RULES, tmp_path, instruction, instances, {})
+    assert {o.label: o.instance_id for o in plan.objects}[label] == 1
+
+
+@pytest.mark.parametrize("kind", sorted(DISTRACTORS))
+def test_no_cup_no_match(kind: str, tmp_path: Path) -> None:
+    # the pour scene without its cup: a block (or can, ball, bottle, bowl) is not taken for the cup
+    instances = scene(measured(1, "teapot", "white", (0.4, 0.2)), distractor(2, kind, "white", (0.6, -0.1)))
+    with pytest.raises(ObjectNotFound) as e:
+        plan_task(RULES, tmp_path, "pour tea into the cup", instances, {})
+    assert e.value.noun == "cup" and "limit 2" in str(e.value)
+
+
+@pytest.mark.parametrize(("instruction", "noun", "keep"), [
+    ("insert the pen into the holder", "holder", "pen"),
+    ("insert the flower into the vase", "vase", "flower"),
+    ("open the jar", "jar", None),
+    ("press the button", "button", None),
+    ("recycle the battery", "battery", "bin"),
+    ("fit the lid onto the teapot", "lid", "teapot without lid"),
+])
+def test_absent_noun_fails_among_distractors(instruction: str, noun: str, keep: str | None, tmp_path: Path) -> None:
+    # the task's other object (or a laptop, which is no jar or button), plus one of each distractor
+    instances = _with_every_distractor(scene(measured(1, keep or "laptop", "grey", (0.5, 0.0))))
+    with pytest.raises(ObjectNotFound) as e:
+        plan_task(RULES, tmp_path, instruction, instances, {})
+    assert e.value.noun == noun
+
+
+def test_block_is_explained_away(tmp_path: Path) -> None:
+    instances = scene(measured(1, "teapot", "white", (0.4, 0.2)), distractor(2, "block", "white", (0.6, -0.1)))
+    with pytest.raises(ObjectNotFound, match="looks more like a block"):
+        plan_task(RULES, tmp_path, "pour tea into the cup", instances, {})
+
+
+def test_red_button_not_a_red_ball_or_block(tmp_path: Path) -> None:
+    instances = scene(distractor(1, "ball", "red", (0.4, 0.2)), distractor(2, "block", "red", (0.6, -0.1)),
+                      measured(3, "button", "red", (0.5, 0.0)), measured(4, "button", "green", (0.3, -0.2)))
+    plan = plan_task(RULES, tmp_path, "press the red button", instances, {})
+    assert [(o.label, o.instance_id) for o in plan.objects] == [("red button", 3)]
+    with pytest.raises(ObjectNotFound, match="red button"):
+        plan_task(RULES, tmp_path, "press the red button", scene(*instances.instances[:2], instances.instances[3]), {})
