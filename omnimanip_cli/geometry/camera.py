@@ -1,36 +1,46 @@
-"""Pinhole camera maths in OpenCV axes (x right, y down, z forward)."""
+"""Pinhole camera maths in OpenCV axes (x right, y down, z forward): the one home of (back-)projection."""
 
 from __future__ import annotations
 
 import numpy as np
 
 
+def backproject_pixels(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Camera-frame points of the pixels with a reading (depth > 0, finite), and their flat pixel indices."""
+    d = np.asarray(depth)
+    w = d.shape[1]
+    flat = np.flatnonzero(np.isfinite(d) & (d > 0))
+    z = d.reshape(-1)[flat].astype(np.float64)
+    v, u = np.divmod(flat, w)
+    K = np.asarray(K, float)
+    x = (u - K[0, 2]) * z / K[0, 0]
+    y = (v - K[1, 2]) * z / K[1, 1]
+    return np.stack([x, y, z], axis=1), flat
+
+
+def to_world(points_cam: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
+    T = np.asarray(T_world_cam, float)
+    return np.asarray(points_cam, float) @ T[:3, :3].T + T[:3, 3]
+
+
 def backproject(depth: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray, stride: int = 1
                 ) -> tuple[np.ndarray, np.ndarray]:
-    """World points of every valid depth pixel, and the (row, col) pixel of each.
-
-    Returns ``(points (N, 3), pixels (N, 2))``; pixels with depth 0 or NaN are skipped.
-    """
-    d = np.asarray(depth, dtype=np.float64)[::stride, ::stride]
-    rows, cols = np.nonzero(np.isfinite(d) & (d > 0))
-    z = d[rows, cols]
-    v = rows * stride
-    u = cols * stride
+    """World points of every ``stride``-th valid pixel and the (row, col) of each."""
+    d = np.asarray(depth)[::stride, ::stride]
     K = np.asarray(K, float)
-    x = (u - K[0, 2]) / K[0, 0] * z
-    y = (v - K[1, 2]) / K[1, 1] * z
-    cam = np.stack([x, y, z], axis=1)
-    T = np.asarray(T_world_cam, float)
-    world = cam @ T[:3, :3].T + T[:3, 3]
-    return world, np.stack([v, u], axis=1)
+    K_strided = np.array([[K[0, 0] / stride, 0, K[0, 2] / stride], [0, K[1, 1] / stride, K[1, 2] / stride],
+                          [0, 0, 1]])
+    points_cam, flat = backproject_pixels(d, K_strided)
+    rows, cols = np.divmod(flat, d.shape[1])
+    return to_world(points_cam, T_world_cam), np.stack([rows * stride, cols * stride], axis=1)
 
 
 def project(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Pixel coordinates (u, v) and camera depth z of world points."""
+    """Pixel coordinates (u, v) (float, (N, 2)) and depth along the optical axis (N,) of world points."""
     T = np.asarray(T_world_cam, float)
-    R, t = T[:3, :3], T[:3, 3]
-    cam = (np.asarray(points_world, float) - t) @ R
+    cam = (np.asarray(points_world, float).reshape(-1, 3) - T[:3, 3]) @ T[:3, :3]
     z = cam[:, 2]
+    K = np.asarray(K, float)
     with np.errstate(divide="ignore", invalid="ignore"):
         u = K[0, 0] * cam[:, 0] / z + K[0, 2]
         v = K[1, 1] * cam[:, 1] / z + K[1, 2]

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from omnimanip_cli.environment.protocol import CameraFrame
+from omnimanip_cli.geometry import camera
+from omnimanip_cli.geometry.camera import backproject_pixels, to_world
 
 
 @dataclass
@@ -38,23 +40,8 @@ class FusedCloud:
                           self.cameras)
 
 
-def backproject(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Camera-frame points (OpenCV axes) of the pixels with a reading, and their flat pixel indices."""
-    h, w = depth.shape
-    flat = np.flatnonzero(np.isfinite(depth) & (depth > 0))
-    z = depth.reshape(-1)[flat].astype(np.float64)
-    v, u = np.divmod(flat, w)
-    x = (u - K[0, 2]) * z / K[0, 0]
-    y = (v - K[1, 2]) * z / K[1, 1]
-    return np.stack([x, y, z], axis=1), flat
-
-
-def to_world(points_cam: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
-    return points_cam @ T_world_cam[:3, :3].T + T_world_cam[:3, 3]
-
-
 def camera_cloud(frame: CameraFrame) -> CameraCloud:
-    pts_cam, flat = backproject(np.asarray(frame.depth), np.asarray(frame.K, float))
+    pts_cam, flat = backproject_pixels(np.asarray(frame.depth), np.asarray(frame.K, float))
     colors = np.asarray(frame.rgb).reshape(-1, 3)[flat].astype(np.float64) / 255.0
     return CameraCloud(frame.name, to_world(pts_cam, np.asarray(frame.T_world_cam, float)), colors, flat)
 
@@ -73,13 +60,8 @@ def fuse(frames: Sequence[CameraFrame]) -> FusedCloud:
 
 def project(points_world: np.ndarray, frame: CameraFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pixel coordinates (u, v) as int, depth along the optical axis, and whether each lands in the image."""
-    T_cam_world = np.linalg.inv(np.asarray(frame.T_world_cam, float))
-    pc = points_world @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]
-    z = pc[:, 2]
-    K = np.asarray(frame.K, float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.round(K[0, 0] * pc[:, 0] / z + K[0, 2])
-        v = np.round(K[1, 1] * pc[:, 1] / z + K[1, 2])
+    uv, z = camera.project(points_world, frame.K, frame.T_world_cam)
+    u, v = np.round(uv[:, 0]), np.round(uv[:, 1])
     inside = (z > 1e-6) & (u >= 0) & (u < frame.width) & (v >= 0) & (v < frame.height)
     u = np.where(inside, u, 0).astype(np.int64)
     v = np.where(inside, v, 0).astype(np.int64)

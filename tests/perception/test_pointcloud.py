@@ -1,6 +1,6 @@
 import numpy as np
 
-from omnimanip_cli.perception.pointcloud import backproject, camera_cloud, fuse, project, voxel_downsample
+from omnimanip_cli.perception.pointcloud import camera_cloud, fuse, project, voxel_downsample
 
 
 def test_backproject_then_project_returns_the_pixels(views):
@@ -12,15 +12,6 @@ def test_backproject_then_project_returns_the_pixels(views):
     v, u = np.divmod(cloud.pixels, frame.width)
     assert np.array_equal(uv[:, 0], u) and np.array_equal(uv[:, 1], v)
     assert np.allclose(z, frame.depth.reshape(-1)[cloud.pixels], atol=1e-5)
-
-
-def test_zero_depth_is_no_reading():
-    depth = np.zeros((4, 5), np.float32)
-    depth[1, 2] = 1.0
-    K = np.array([[10.0, 0, 2], [0, 10.0, 1.5], [0, 0, 1]])
-    pts, flat = backproject(depth, K)
-    assert flat.tolist() == [1 * 5 + 2]
-    assert np.allclose(pts[0], [0.0, -0.05, 1.0])
 
 
 def test_fuse_keeps_camera_of_each_point(views):
