@@ -23,8 +23,15 @@ from omnimanip_cli.artifacts.models import MeshesArtifact, PosesArtifact, TaskPl
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.config import RunConfig
-from omnimanip_cli.evaluation.metrics import (angle_deg, axis_error_deg, best_instance, chamfer_cm, mask_iou,
-                                              median, obb_center)
+from omnimanip_cli.evaluation.metrics import (
+    angle_deg,
+    axis_error_deg,
+    best_instance,
+    chamfer_cm,
+    mask_iou,
+    median,
+    obb_center,
+)
 from omnimanip_cli.perception.oracle import read_ground_truth, sim_masks
 
 PERCEPTION_STAGES = ("segment", "mesh", "canonicalize")
@@ -158,7 +165,10 @@ def evaluate_case(task: str, seed: int, workdir: Path, *, elevation: float, imag
     seconds, error = run_perception(run_root, config)
     record: dict[str, Any] = {"task": task, "seed": seed, "elevation": elevation}
     if error:  # an error record: no metric of a stage that did not finish is folded into the medians
-        record.update({k: None for k in METRICS}, plan_correct=None, error=error)
+        # but a plan that was never written (segment failed, e.g. a noun matched nothing) is a wrong plan
+        plan_written = (run_root / "segment" / "task_plan.json").is_file()
+        plan = score_run(run_root, task)["plan_correct"] if plan_written else False
+        record.update({k: None for k in METRICS}, plan_correct=plan, error=error)
     else:
         record.update(score_run(run_root, task))
     record["seconds"] = round(seconds, 3)
@@ -166,11 +176,12 @@ def evaluate_case(task: str, seed: int, workdir: Path, *, elevation: float, imag
 
 
 def summarise(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """Medians of every metric over the captures that ran through, the share of correct plans among
-    them, and the failures (error records) counted apart: a failed capture is not an IoU of 0."""
+    """Medians of every metric over the captures that ran through, the failures (error records) counted
+    apart (a failed capture is not an IoU of 0), and the share of correct plans over every capture that
+    got as far as planning: a failure before a plan was written counts as a wrong plan."""
     ok = [r for r in records if not r.get("error")]
     overall: dict[str, Any] = {k: median([r.get(k) for r in ok]) for k in METRICS}
-    plans = [r["plan_correct"] for r in ok if r.get("plan_correct") is not None]
+    plans = [r["plan_correct"] for r in records if r.get("plan_correct") is not None]
     overall["plan_accuracy"] = float(np.mean(plans)) if plans else None
     overall["captures"] = len(records)
     overall["failures"] = len(records) - len(ok)

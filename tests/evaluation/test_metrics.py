@@ -2,8 +2,15 @@ import numpy as np
 import pytest
 import trimesh
 
-from omnimanip_cli.evaluation.metrics import (angle_deg, axis_error_deg, best_instance, chamfer_cm, mask_iou, median,
-                                              obb_center)
+from omnimanip_cli.evaluation.metrics import (
+    angle_deg,
+    axis_error_deg,
+    best_instance,
+    chamfer_cm,
+    mask_iou,
+    median,
+    obb_center,
+)
 
 UP = np.array([0.0, 0.0, 1.0])
 

@@ -19,18 +19,13 @@ def test_summary_takes_medians_and_plan_accuracy_and_counts_failures_apart():
                {"mask_iou": None, "plan_correct": None, "error": "x"},
                {"mask_iou": 0.0, "plan_correct": False, "error": "segment: no object matches"}]
     s = summarise(records)
-    assert s["mask_iou"] == pytest.approx(0.8) and s["plan_accuracy"] == 0.5
+    assert s["mask_iou"] == pytest.approx(0.8)
+    # the capture that failed before a plan was written counts as a wrong plan; the one with no verdict does not
+    assert s["plan_accuracy"] == pytest.approx(1 / 3)
     assert s["failures"] == 2 and s["captures"] == 4
 
 
 def test_one_capture_end_to_end(tmp_path):
-    pytest.importorskip("mujoco")
-    try:
-        from omnimanip_cli.sim.tasks import task_ids
-    except Exception as e:  # pragma: no cover - sim package broken or missing
-        pytest.skip(f"sim unavailable: {e}")
-    if "pick_cup_on_dish" not in task_ids():
-        pytest.skip("pick_cup_on_dish not in the suite")
     result = evaluate(["pick_cup_on_dish"], [0], image_size=(160, 120), workdir=tmp_path)
     (rec,) = result["records"]
     assert "error" not in rec, rec.get("error")

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from omnimanip_cli.reasoning.visual.arrows import draw_axis_arrows, project_points
+from omnimanip_cli.geometry.camera import project
+from omnimanip_cli.reasoning.visual.arrows import draw_axis_arrows
 from omnimanip_cli.reasoning.visual.grid import (
     CartesianGrid,
     cell_label_valid,
@@ -88,7 +89,7 @@ def _camera() -> tuple[np.ndarray, np.ndarray]:
 
 def test_projection_and_arrow_tips() -> None:
     K, T = _camera()
-    uv, z = project_points(K, T, np.array([[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0]]))
+    uv, z = project(K=K, T_world_cam=T, points_world=np.array([[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0]]))
     assert np.allclose(z, 1.0)
     assert np.allclose(uv, [[159.5, 119.5], [189.5, 119.5], [159.5, 89.5]])
     image = np.zeros((240, 320, 3), np.uint8)

@@ -2,24 +2,21 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from omnimanip_cli.artifacts.io import read_ply
-from omnimanip_cli.artifacts.models import PosesArtifact
+from omnimanip_cli.artifacts.models import MeshesArtifact, PosesArtifact
+from omnimanip_cli.artifacts.observation import write_observation
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.config import RunConfig
+from omnimanip_cli.perception.synthetic import demo_observation
 from omnimanip_cli.stages.base import NotBuiltError, StageContext
 from omnimanip_cli.stages.canonicalize import STAGE as CANON
-
-import shutil
-
-from omnimanip_cli.artifacts.models import MeshesArtifact
-from omnimanip_cli.artifacts.observation import write_observation
-from omnimanip_cli.perception.synthetic import demo_observation
 from omnimanip_cli.stages.mesh import STAGE as MESH
 from omnimanip_cli.stages.segment import STAGE as SEGMENT
 
@@ -79,7 +76,6 @@ def test_genpose_without_weights_is_a_clear_error(segmented: RunDir, tmp_path: P
 
 
 def test_log_draws_axes_and_meshes(segmented: RunDir, tmp_path: Path) -> None:
-    pytest.importorskip("rerun")
     from omnimanip_cli.viz.recorder import Recorder, recording_entity_paths
 
     run = copy_run(segmented, tmp_path / "run")

@@ -7,20 +7,11 @@ from collections.abc import Sequence
 import cv2
 import numpy as np
 
+from omnimanip_cli.geometry.camera import project
 from omnimanip_cli.reasoning.visual._text import put_centered_text, text_scale_for
 
 AXIS_COLORS: dict[str, tuple[int, int, int]] = {"red": (230, 30, 30), "green": (30, 190, 60), "blue": (40, 90, 240)}
 NEAR_M = 1e-3
-
-
-def project_points(K: np.ndarray, T_world_cam: np.ndarray, points_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Pixels (N, 2) and depths (N,) of world points, OpenCV camera axes (z forward, y down)."""
-    T_cam_world = np.linalg.inv(np.asarray(T_world_cam, dtype=float))
-    p = np.asarray(points_world, dtype=float).reshape(-1, 3)
-    cam = p @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]
-    z = cam[:, 2]
-    uv = (cam @ np.asarray(K, dtype=float).T)[:, :2] / np.where(np.abs(z) < 1e-12, 1e-12, z)[:, None]
-    return uv, z
 
 
 def draw_axis_arrows(image: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray, origin: Sequence[float],
@@ -36,7 +27,7 @@ def draw_axis_arrows(image: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray, 
     if len(labels) < len(axes) or len(colors) < len(axes):
         raise ValueError("give one label and one colour per axis")
     o = np.asarray(origin, dtype=float)
-    (o_uv,), (o_z,) = project_points(K, T_world_cam, o[None])
+    (o_uv,), (o_z,) = project(K=K, T_world_cam=T_world_cam, points_world=o[None])
     if o_z <= NEAR_M:
         raise ValueError(f"the arrows' origin is behind the camera (depth {o_z:.3f} m)")
     out = image.copy()
@@ -45,11 +36,11 @@ def draw_axis_arrows(image: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray, 
     for axis, label, colour in zip(axes, labels[:len(axes)], colors[:len(axes)], strict=True):
         d = axis / max(np.linalg.norm(axis), 1e-12)
         tip = o + length * d
-        z = project_points(K, T_world_cam, tip[None])[1][0]
+        z = project(K=K, T_world_cam=T_world_cam, points_world=tip[None])[1][0]
         if z <= NEAR_M:  # cut where the arrow crosses the near plane
             t = (o_z - 2 * NEAR_M) / max(o_z - z, 1e-12)
             tip = o + t * length * d
-        (uv,), _ = project_points(K, T_world_cam, tip[None])
+        (uv,), _ = project(K=K, T_world_cam=T_world_cam, points_world=tip[None])
         rgb = AXIS_COLORS.get(colour, (255, 255, 255))
         p0 = (int(round(o_uv[0])), int(round(o_uv[1])))
         p1 = (int(round(uv[0])), int(round(uv[1])))

@@ -43,7 +43,7 @@ class FitLid(Task):
     id = "fit_lid"
     instruction = "fit the lid onto the teapot"
     expected_stages: ClassVar[tuple[tuple[str, str | None, str | None], ...]] = (
-        ("grasp", None, "lid"), ("place", "lid", "teapot"),
+        ("grasp", None, "lid"), ("fit", "lid", "teapot"),
     )
 
     def build(self, rng: np.random.Generator) -> TaskScene:

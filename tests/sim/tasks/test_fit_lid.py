@@ -30,7 +30,7 @@ def _put_lid(env: SimEnvironment, shift_xy: float = 0.0, raise_z: float = 0.0, t
 def test_instruction_roles_and_stages() -> None:
     task = get_task("fit_lid")
     assert task.instruction == "fit the lid onto the teapot"
-    assert task.expected_stages == (("grasp", None, "lid"), ("place", "lid", "teapot"))
+    assert task.expected_stages == (("grasp", None, "lid"), ("fit", "lid", "teapot"))
     roles = {o.name: o.role for o in task.build(np.random.default_rng(0)).objects}
     assert roles["teapot"] == roles["lid"] == "task"
     assert 1 <= sum(r == "distractor" for r in roles.values()) <= 3
