@@ -112,6 +112,8 @@ class Instance(BaseModel):
     height: float = Field(ge=0)
     aspect: float = Field(ge=0, description="height / largest horizontal extent")
     open_top: bool = Field(description="a cavity open at the top (cup, bin, vase)")
+    depth_estimated: bool = Field(False, description="seen from one level side only: the extent away from the "
+                                  "camera is bounded by free space, not observed")
     mean_color: Color = Field(description="mean RGB in 0..1")
     color_name: str
     masks: list[InstanceMask] = Field(default_factory=list)
