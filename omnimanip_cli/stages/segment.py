@@ -62,8 +62,8 @@ def instances_artifact(seg: SceneSegmentation, backend: str) -> InstancesArtifac
         instances.append(Instance(
             id=inst.id, label=inst.label, point_count=int(len(inst.points)), center=_round(s.center),
             bbox_min=_round(lo), bbox_max=_round(hi), extents=_round(s.extents), height=round(s.height, 5),
-            aspect=round(s.aspect, 4), open_top=s.open_top, depth_estimated=s.one_sided, mean_color=_round(inst.mean_color, 4),
-            color_name=inst.color_name, masks=masks, flagged=inst.flagged))
+            aspect=round(s.aspect, 4), open_top=s.open_top, depth_estimated=s.one_sided,
+            mean_color=_round(inst.mean_color, 4), color_name=inst.color_name, masks=masks, flagged=inst.flagged))
     plane = SupportPlane(normal=_round(seg.plane.normal, 7), offset=round(float(seg.plane.offset), 6),
                          inliers=seg.plane.inliers)
     return InstancesArtifact(backend=backend, plane=plane, instances=instances, skipped=seg.skipped)
