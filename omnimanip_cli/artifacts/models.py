@@ -111,7 +111,8 @@ class Instance(BaseModel):
     extents: Vec3 = Field(description="size along the gravity-aligned principal axes (long, short, height), m")
     height: float = Field(ge=0)
     aspect: float = Field(ge=0, description="height / largest horizontal extent")
-    open_top: bool = Field(description="a cavity open at the top (cup, bin, vase)")
+    open_top: bool | None = Field(description="a cavity open at the top (cup, bin, vase); null: not observable "
+                                  "(no camera looked down into the object's top steeply enough to see one)")
     depth_estimated: bool = Field(False, description="seen from one level side only: the extent away from the "
                                   "camera is bounded by free space, not observed")
     mean_color: Color = Field(description="mean RGB in 0..1")

@@ -25,7 +25,7 @@ class ShapeDescriptors:
     axes: np.ndarray  # (3, 3) columns: long axis, short axis, up (world)
     height: float
     aspect: float
-    open_top: bool
+    open_top: bool | None  # None: no camera looked down into the top steeply enough to tell
     one_sided: bool = False  # seen from one level side only: the depth extent is an estimate, not observed
 
 
@@ -71,17 +71,38 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     axes = np.stack([T[:3, :2] @ d1, T[:3, :2] @ d2, plane.normal], axis=1)
     center = T[:3, 3] + T[:3, :2] @ np.array([cx, cy]) + plane.normal * top / 2.0
     extents = np.array([max(w, 1e-4), max(h, 1e-4), max(top, 1e-4)])
-    open_top = False
+    open_top: bool | None = False
     if viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02:
         open_top = inward_facing_fraction(points, viewpoints, center, plane.normal) > 0.12
+        if not open_top and not top_observable(points, viewpoints, plane.normal):
+            open_top = None  # no cavity seen, but no camera could have seen one: no claim
     shape = ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
-                             aspect=float(top / max(w, 1e-4)), open_top=bool(open_top))
+                             aspect=float(top / max(w, 1e-4)), open_top=open_top)
     if viewpoints is not None and frames:
         deeper = one_sided_depth(points, viewpoints, plane, frames)
         if deeper is not None:
             view_dir, visible, depth = deeper
             shape = _deepen(shape, points, plane, view_dir, visible, depth)
     return shape
+
+
+TOP_VIEW_DEG = 20.0  # a camera looks into an opening only from (well) above its rim
+
+
+def top_observable(points: np.ndarray, viewpoints: np.ndarray, up: np.ndarray,
+                   min_deg: float = TOP_VIEW_DEG, top_share: float = 0.25) -> bool:
+    """Whether some camera looked down onto the object's top at more than ``min_deg`` below horizontal.
+
+    The rays to the upper ``top_share`` of the object's height decide: an opening at the rim is
+    seen only along rays that descend into it; a level view sees the outer wall up to the rim and
+    says nothing of what is inside. One camera counts when at least a few of its rays are steep.
+    """
+    h = points @ up
+    upper = h >= h.max() - top_share * max(float(h.max() - h.min()), 1e-6)
+    rays = points[upper] - viewpoints[upper]
+    rays /= np.maximum(np.linalg.norm(rays, axis=1, keepdims=True), 1e-9)
+    elevation = np.degrees(np.arcsin(np.clip(-(rays @ up), -1.0, 1.0)))
+    return bool(np.sum(elevation > min_deg) >= max(5, 0.1 * len(elevation)))
 
 
 LEVEL_VIEW_DEG = 15.0  # view rays flatter than this see the front of an object, not its top

@@ -47,7 +47,7 @@ class ObjectCandidate(_Strict):
     extents: list[float] = Field(description="long, short, height in metres")
     height: float
     aspect: float
-    open_top: bool
+    open_top: bool | None = Field(description="null: not observable (no camera looked into the top)")
     color_name: str
     label: str | None = None
     flagged: str | None = None

@@ -43,3 +43,17 @@ def test_a_box_seen_from_one_level_side_gets_a_depth_not_its_front_shell():
     cabinet = max(seg.instances, key=lambda i: i.shape.height)
     assert cabinet.shape.one_sided and 0.15 <= cabinet.shape.extents[1] <= 0.21, cabinet.shape.extents
     assert abs(cabinet.shape.center[0] - 0.65) < 0.04  # the box is centred behind its front, not on it
+
+
+@pytest.mark.parametrize("elevation,expected", [(45.0, True), (3.0, None)])
+def test_open_top_is_not_claimed_where_no_camera_looks_into_the_top(elevation, expected):
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import SceneObject, SyntheticScene, cup, render_views, yaw_pose
+
+    scene = SyntheticScene(objects=[SceneObject("bin", cup(0.05, 0.1, handle=False), yaw_pose(0.55, 0.0, 0.0),
+                                                (0.2, 0.6, 0.3))])
+    frames, _ = render_views(scene, 160, 120, elevations=(elevation, elevation), azimuths=(180.0, 210.0))
+    seg = segment_scene(frames, GeometricSegmentParams())
+    container = max(seg.instances, key=lambda i: len(i.points))
+    assert container.shape.open_top is expected

@@ -91,3 +91,28 @@ def test_red_button_not_a_red_ball_or_block(tmp_path: Path) -> None:
     assert [(o.label, o.instance_id) for o in plan.objects] == [("red button", 3)]
     with pytest.raises(ObjectNotFound, match="red button"):
         plan_task(RULES, tmp_path, "press the red button", scene(*instances.instances[:2], instances.instances[3]), {})
+
+
+def _level(instances):
+    """The same scene as a level camera sees it: no instance's top observable (open_top None)."""
+    return scene(*[i.model_copy(update={"open_top": None}) for i in instances.instances])
+
+
+@pytest.mark.parametrize("task", sorted(TASKS))
+def test_an_unobservable_open_top_is_no_evidence(task: str, tmp_path: Path) -> None:
+    instruction, instances, stages, objects = TASKS[task]
+    plan = plan_task(RULES, tmp_path, instruction, _level(_with_every_distractor(instances)), {})
+    assert {o.label: o.instance_id for o in plan.objects} == objects
+
+
+def test_a_seen_closed_top_still_counts_against_a_cup(tmp_path: Path) -> None:
+    cup = measured(2, "wide cup", "white", (0.6, -0.1)).model_copy(update={"open_top": False})
+    from omnimanip_cli.reasoning.rules.matching import shape_cost
+    from omnimanip_cli.reasoning.rules.knowledge import load_knowledge
+    from omnimanip_cli.reasoning.decompose import candidate_from_instance
+
+    kb = load_knowledge()
+    unseen = candidate_from_instance(cup.model_copy(update={"open_top": None}))
+    seen_open = candidate_from_instance(cup.model_copy(update={"open_top": True}))
+    closed = candidate_from_instance(cup)
+    assert shape_cost(kb.noun("cup"), unseen) == shape_cost(kb.noun("cup"), seen_open) < shape_cost(kb.noun("cup"), closed)

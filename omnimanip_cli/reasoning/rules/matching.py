@@ -7,7 +7,8 @@ Cost of a noun for an instance (0 = fits everything the vocabulary expects):
   whose ranges overlap (a can also fits the jar's range, but at its edge). A short extent below its
   range counts SHORT_UNDER_WEIGHT as much: one view truncates an object's depth, never inflates it;
 - a cavity seen where the noun has none: OPEN_TOP_COST; no cavity seen where the noun has one:
-  OPEN_MISSED_COST (as strong: it is what tells a cup from a can); a named colour not matching: COLOUR_COST;
+  OPEN_MISSED_COST (as strong: it is what tells a cup from a can); an open top segment could not
+  observe (None: no camera looked into the top) is no evidence either way; a named colour not matching: COLOUR_COST;
 - explained away: when another noun of the vocabulary fits the instance better by more than
   RIVAL_GAP, the excess counts again (a block is a block before it is a small, closed cup). The
   vocabulary names the suite's distractors (block, can, ball, bottle, bowl) for this;
@@ -64,7 +65,7 @@ def shape_cost(spec: NounSpec, c: ObjectCandidate) -> float:
     e = spec.extents
     cost = (_outside(c.extents[0], *e.long) + _outside(c.extents[1], *e.short, SHORT_UNDER_WEIGHT)
             + _outside(c.extents[2], *e.height) + _outside(c.aspect, *spec.aspect))
-    if spec.open_top is not None and spec.open_top != c.open_top:
+    if spec.open_top is not None and c.open_top is not None and spec.open_top != c.open_top:
         cost += OPEN_TOP_COST if c.open_top else OPEN_MISSED_COST
     return cost
 
@@ -108,7 +109,8 @@ def _phrase_cost(phrase: NounPhrase, c: ObjectCandidate, kb: Knowledge) -> tuple
 
 def _describe(c: ObjectCandidate) -> str:
     ext = "x".join(f"{v * 100:.0f}" for v in c.extents)
-    return f"#{c.mark} ({c.color_name}, {ext} cm{', open top' if c.open_top else ''})"
+    top = {True: ", open top", False: "", None: ", top not seen"}[c.open_top]
+    return f"#{c.mark} ({c.color_name}, {ext} cm{top})"
 
 
 def _looks_like(phrase: NounPhrase, c: ObjectCandidate, kb: Knowledge) -> str:
