@@ -43,8 +43,9 @@ def oracle_backend(ctx: StageContext, entry: MeshEntry, vertices: np.ndarray, fa
 def genpose_backend(ctx: StageContext, entry: MeshEntry, vertices: np.ndarray, faces: np.ndarray,
                     plane: Plane) -> CanonicalFrame:
     raise NotBuiltError(
-        "canonicalize: the genpose adapter needs a GenPose++-style checkpoint, which this package does not "
-        "ship; download one and set canonicalize.genpose_weights_path, or use canonicalize.backend=geometric")
+        "canonicalize: the genpose backend is not built: no GenPose++-style estimator is wired in yet "
+        "(canonicalize.genpose_weights_path is reserved for its local checkpoint); use "
+        "canonicalize.backend=geometric or oracle")
 
 
 class CanonicalizeStage(Stage):

@@ -68,10 +68,10 @@ def test_poses_are_upright_rigid_and_match_the_canonical_meshes(segmented: RunDi
     assert "rotational" in {p.symmetry for p in poses.objects}  # the can
 
 
-def test_genpose_without_weights_is_a_clear_error(segmented: RunDir, tmp_path: Path) -> None:
+def test_genpose_is_not_built_and_says_so(segmented: RunDir, tmp_path: Path) -> None:
     run = copy_run(segmented, tmp_path / "run")
     run_mesh(run)
-    with pytest.raises(NotBuiltError, match="genpose_weights_path"):
+    with pytest.raises(NotBuiltError, match="genpose backend is not built"):
         run_canon(run, RunConfig.model_validate({"canonicalize": {"backend": "genpose"}}))
 
 
