@@ -56,3 +56,16 @@ def test_scene_json_has_what_a_rebuild_needs(run_dir: Path) -> None:
     assert scene["camera"]["elevation_deg"] == 60.0 and scene["camera"]["azimuth_deg"] == 10.0
     assert abs(scene["camera"]["effective"]["azimuth_deg"] - 10.0) <= 20.0
     assert scene["image_size"] == [96, 72] and "cup" in scene["params"]
+
+
+def test_capture_validates_and_names_its_expected_stages(run_dir: Path) -> None:
+    from typer.testing import CliRunner
+
+    from omnimanip_cli.cli import app
+
+    res = CliRunner().invoke(app, ["validate", str(run_dir)])
+    assert res.exit_code == 0, res.output
+    assert "observation/task.json" in res.output and "observation/camera_wrist.json" in res.output
+    gt = json.loads((run_dir / "sim" / "ground_truth.json").read_text())
+    assert gt["expected_stages"] == [{"action": "grasp", "active": None, "passive": "cup"},
+                                     {"action": "lift", "active": "cup", "passive": "dish"}]
