@@ -94,3 +94,54 @@ def split_stacked(points: np.ndarray, colors: np.ndarray, heights: np.ndarray, x
                     core = np.concatenate([core, rest])
                 return [core[owner], core[~owner]]
     return [np.arange(len(points))]
+
+
+def merge_through_unseen(points: np.ndarray, colors: np.ndarray, groups: list[np.ndarray],
+                         seen_free, *, max_gap: float, max_chroma_step: float = 0.06,
+                         max_free_share: float = 0.15, min_points: int = 8, pairs_per_gap: int = 24,
+                         samples: int = 6) -> list[np.ndarray]:
+    """Join clusters of one colour whose gap no camera saw through: one object seen in pieces.
+
+    A level camera sees the front of a teapot and a steep camera its back; nobody sees the top in
+    between. A box side seen at a grazing angle comes as one pixel column every few centimetres. The
+    pieces are further apart than the clustering radius, but the space between them is hidden (behind
+    a surface or outside every view), never seen empty. Two objects apart have a gap some camera saw
+    through, or differ in colour. ``seen_free(world) -> bool array``: points some camera saw through.
+    Groups are index arrays into ``points``; the result keeps the first group's order of appearance.
+    """
+    big = [k for k, g in enumerate(groups) if len(g) >= min_points]
+    if len(big) < 2:
+        return groups
+    chromas = {k: chroma(colors[groups[k]]).mean(axis=0) for k in big}
+    trees = {k: cKDTree(points[groups[k]]) for k in big}
+    parent = list(range(len(groups)))
+
+    def root(k: int) -> int:
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    rng = np.random.default_rng(0)
+    for ai, a in enumerate(big):
+        for b in big[ai + 1:]:
+            if root(a) == root(b) or np.linalg.norm(chromas[a] - chromas[b]) > max_chroma_step:
+                continue
+            small, other = (a, b) if len(groups[a]) <= len(groups[b]) else (b, a)
+            pa = points[groups[small]]
+            if len(pa) > 300:
+                pa = pa[rng.choice(len(pa), 300, replace=False)]
+            d, j = trees[other].query(pa, distance_upper_bound=max_gap)
+            hit = np.isfinite(d)
+            if not hit.any():
+                continue
+            order = np.argsort(d[hit])[:pairs_per_gap]
+            p0, p1 = pa[hit][order], points[groups[other]][j[hit][order]]
+            t = np.linspace(0.0, 1.0, samples + 2)[1:-1]
+            between = (p0[:, None, :] + t[None, :, None] * (p1 - p0)[:, None, :]).reshape(-1, 3)
+            if float(np.mean(seen_free(between))) <= max_free_share:
+                parent[root(b)] = root(a)
+    merged: dict[int, list[np.ndarray]] = {}
+    for k, g in enumerate(groups):
+        merged.setdefault(root(k), []).append(g)
+    return [np.concatenate(v) for v in merged.values()]

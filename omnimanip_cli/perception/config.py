@@ -21,6 +21,10 @@ class GeometricSegmentParams(_Section):
     mask_min_height: float = Field(0.002, ge=0, description="pixels this high above the plane may join a "
                                    "mask (the foot of an object below min_height)")
     cluster_eps: float = Field(0.022, gt=0, description="clustering neighbourhood, m")
+    merge_gap: float = Field(0.07, ge=0, description="clusters of one colour this close join when no camera saw "
+                             "through the gap between them (one object seen in pieces); 0: never, m")
+    merge_margin: float = Field(0.01, ge=0, description="a gap sample counts as seen through when a camera's "
+                                "depth reading lies this far behind it, m")
     min_points: int = Field(30, ge=1, description="clusters with fewer points are skipped and listed")
     max_extent: float = Field(0.6, gt=0, description="clusters larger than this (robot arm, background) are "
                               "skipped, m")

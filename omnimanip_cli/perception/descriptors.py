@@ -73,9 +73,7 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     extents = np.array([max(w, 1e-4), max(h, 1e-4), max(top, 1e-4)])
     open_top: bool | None = False
     if viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02:
-        open_top = inward_facing_fraction(points, viewpoints, center, plane.normal) > 0.12
-        if not open_top and not top_observable(points, viewpoints, plane.normal):
-            open_top = None  # no cavity seen, but no camera could have seen one: no claim
+        open_top = cavity_seen(points, viewpoints, center, plane.normal)
     shape = ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
                              aspect=float(top / max(w, 1e-4)), open_top=open_top)
     if viewpoints is not None and frames:
@@ -103,6 +101,32 @@ def top_observable(points: np.ndarray, viewpoints: np.ndarray, up: np.ndarray,
     rays /= np.maximum(np.linalg.norm(rays, axis=1, keepdims=True), 1e-9)
     elevation = np.degrees(np.arcsin(np.clip(-(rays @ up), -1.0, 1.0)))
     return bool(np.sum(elevation > min_deg) >= max(5, 0.1 * len(elevation)))
+
+
+OPEN_SHARE = 0.12  # share of inward-facing wall points that makes a cavity
+
+
+def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, up: np.ndarray) -> bool | None:
+    """True when a cavity open at the top was seen, False when none was though one could have been,
+    None when no camera looked down into the top (:func:`top_observable`).
+
+    Only the cameras that look down into the top are asked: a level camera sees the outer wall
+    alone, and its points would outvote the inner wall that a steep camera sees through the opening.
+    """
+    if inward_facing_fraction(points, viewpoints, center, up) > OPEN_SHARE:
+        return True
+    eyes, which = np.unique(viewpoints, axis=0, return_inverse=True)
+    which = which.reshape(-1)
+    looking = np.zeros(len(points), bool)
+    for k in range(len(eyes)):
+        mine = which == k
+        if mine.sum() >= 20 and top_observable(points[mine], viewpoints[mine], up):
+            looking |= mine
+    if not looking.any():
+        return None
+    if looking.all():
+        return False
+    return inward_facing_fraction(points[looking], viewpoints[looking], center, up) > OPEN_SHARE
 
 
 LEVEL_VIEW_DEG = 15.0  # view rays flatter than this see the front of an object, not its top

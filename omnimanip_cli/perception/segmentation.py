@@ -9,7 +9,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.protocol import CameraFrame
-from omnimanip_cli.perception.clustering import euclidean_clusters, split_stacked
+from omnimanip_cli.perception.clustering import euclidean_clusters, merge_through_unseen, split_stacked
 from omnimanip_cli.perception.config import GeometricSegmentParams
 from omnimanip_cli.perception.descriptors import ShapeDescriptors, color_name, robust_color, shape_descriptors
 from omnimanip_cli.perception.errors import NothingOnPlaneError
@@ -129,6 +129,34 @@ def column_seen_free(members: np.ndarray, plane: Plane, frames: Sequence[CameraF
     return float(free_space_violations(column, frames, margin).mean())
 
 
+def surely_seen_through(frames: Sequence[CameraFrame], margin: float):
+    """``f(world) -> bool``: points some camera surely saw through, in front of every depth reading of
+    the 3x3 pixels around their projection (a pixel without a reading saw through to infinity).
+
+    A pixel covers a footprint, not a point: on a surface seen at a grazing angle the readings of
+    neighbouring pixels lie centimetres apart along the view, and a point between two of them is on
+    the surface, not in front of it. The nearest neighbouring reading decides.
+    """
+    import cv2
+
+    from omnimanip_cli.perception.pointcloud import project
+
+    def nearest_reading(depth: np.ndarray) -> np.ndarray:
+        d = np.where(depth > 0, depth, 1e3).astype(np.float32)  # no reading: seen through to infinity
+        return cv2.erode(d, np.ones((3, 3), np.uint8))
+
+    near = [nearest_reading(np.asarray(f.depth)) for f in frames]
+
+    def seen(world: np.ndarray) -> np.ndarray:
+        out = np.zeros(len(world), bool)
+        for frame, depth in zip(frames, near):
+            uv, z, inside = project(world, frame)
+            out |= inside & (z < depth[uv[:, 1], uv[:, 0]] - margin)
+        return out
+
+    return seen
+
+
 def nearest_cluster(points: np.ndarray, clusters: list[np.ndarray], within: float) -> int | None:
     """Index of the cluster closest to ``points`` if closer than ``within``."""
     best, best_d = None, within
@@ -167,8 +195,12 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     kept: list[np.ndarray] = []
     floating: list[np.ndarray] = []
     sizes = [(f.height, f.width) for f in frames]
-    for cluster in euclidean_clusters(pts[candidate], params.cluster_eps):
-        idx = candidate[cluster.indices]
+    groups = [c.indices for c in euclidean_clusters(pts[candidate], params.cluster_eps)]
+    if params.merge_gap > 0:
+        groups = merge_through_unseen(pts[candidate], fused.colors[ds][candidate], groups,
+                                      surely_seen_through(frames, params.merge_margin), max_gap=params.merge_gap)
+    for group in groups:
+        idx = candidate[group]
         parts = [idx]
         if params.split_stacked and len(idx) >= 2 * params.min_points:
             xy = (pts[idx] - plane.frame()[:3, 3]) @ plane.frame()[:3, :2]

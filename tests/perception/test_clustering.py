@@ -1,6 +1,6 @@
 import numpy as np
 
-from omnimanip_cli.perception.clustering import euclidean_clusters, split_stacked
+from omnimanip_cli.perception.clustering import euclidean_clusters, merge_through_unseen, split_stacked
 from omnimanip_cli.perception.synthetic import box, cylinder
 
 
@@ -30,3 +30,23 @@ def test_split_stacked_keeps_a_same_coloured_or_tall_stack():
     pts = np.concatenate([base, cap])
     colors = np.concatenate([np.tile([0.5, 0.5, 0.5], (len(base), 1)), np.tile([0.9, 0.1, 0.1], (len(cap), 1))])
     assert len(split_stacked(pts, colors, pts[:, 2], pts[:, :2], eps=0.012, min_points=30)) == 1
+
+
+def _two_pieces(gap: float, second_colour=(0.6, 0.2, 0.6)):
+    rng = np.random.default_rng(0)
+    a = rng.uniform([0.0, 0.0, 0.0], [0.05, 0.05, 0.1], (200, 3))
+    b = rng.uniform([0.05 + gap, 0.0, 0.0], [0.1 + gap, 0.05, 0.1], (200, 3))
+    colors = np.concatenate([np.tile([0.6, 0.2, 0.6], (200, 1)), np.tile(second_colour, (200, 1))])
+    return np.concatenate([a, b]), colors, [np.arange(200), np.arange(200, 400)]
+
+
+def test_pieces_with_a_hidden_gap_join_but_not_across_seen_space_or_colours():
+    hidden = lambda w: np.zeros(len(w), bool)  # noqa: E731  nobody saw the gap
+    seen = lambda w: np.ones(len(w), bool)  # noqa: E731  a camera saw through it
+    pts, cols, groups = _two_pieces(0.04)
+    assert [len(g) for g in merge_through_unseen(pts, cols, groups, hidden, max_gap=0.07)] == [400]
+    assert len(merge_through_unseen(pts, cols, groups, seen, max_gap=0.07)) == 2
+    pts, cols, groups = _two_pieces(0.04, second_colour=(0.2, 0.6, 0.2))
+    assert len(merge_through_unseen(pts, cols, groups, hidden, max_gap=0.07)) == 2
+    pts, cols, groups = _two_pieces(0.10)
+    assert len(merge_through_unseen(pts, cols, groups, hidden, max_gap=0.07)) == 2

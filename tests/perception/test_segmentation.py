@@ -55,3 +55,17 @@ def test_a_plate_floating_over_a_visible_table_is_skipped():
     frames, _ = render_views(SyntheticScene(objects=[plate, can]), 160, 120)
     seg = segment_scene(frames, GeometricSegmentParams())
     assert len(seg.instances) == 1 and any("seen through" in s for s in seg.skipped), seg.skipped
+
+
+def test_a_side_seen_at_a_grazing_angle_stays_one_object():
+    # a level camera sees the box's side edge-on: one pixel column every few centimetres, further
+    # apart than the clustering radius, with nothing seen through between them
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import SceneObject, SyntheticScene, box, render_views, yaw_pose
+
+    cab = SceneObject("cabinet", box(0.3, 0.26, 0.17), yaw_pose(0.7, 0.05, 0.1), (0.6, 0.6, 0.62))
+    frames, _ = render_views(SyntheticScene(objects=[cab]), 320, 240, elevations=(1.0,), azimuths=(165.0,),
+                             distance=0.9)
+    assert len(segment_scene(frames, GeometricSegmentParams(merge_gap=0.0)).instances) > 3  # the slivers
+    assert len(segment_scene(frames, GeometricSegmentParams()).instances) == 1
