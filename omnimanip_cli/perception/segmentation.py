@@ -216,6 +216,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
                 skipped.append(reason)
             else:
                 kept.append(pts[part])
+    cut_by_border: set[int] = set()  # indices into kept
     for part in floating:  # an open drawer or a lid seen apart from its body joins it; a gripper does not
         host = nearest_cluster(pts[part], kept, params.attach_distance)
         if host is not None:
@@ -224,8 +225,13 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         args = (pts[part], h[part], fused.camera_index[ds][part], fused.pixels[ds][part], sizes)
         free = column_seen_free(pts[part], plane, frames, low=float(h[part].min()), min_height=params.min_height)
         if free <= params.hidden_support_max_free:  # seen from above only: its lower part is hidden, not absent
-            reason = skip_reason(*args, params.model_copy(update={"max_float_height": float("inf")}))
+            # a top that stands on hidden support inside the workspace is no robot base: one too large
+            # for the view (a cabinet from straight above) is kept, flagged as partly out of view
+            lenient = params.model_copy(update={"max_float_height": float("inf"), "drop_cut_by_border": False})
+            reason = skip_reason(*args, lenient)
             if reason is None:
+                if skip_reason(*args, params.model_copy(update={"max_float_height": float("inf")})) is not None:
+                    cut_by_border.add(len(kept))
                 kept.append(pts[part])
                 continue
         else:
@@ -254,5 +260,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         if max(pixels.values()) < params.min_mask_pixels:
             inst.flagged = (f"seen by at most {max(pixels.values())} pixels in any camera "
                             f"(min_mask_pixels={params.min_mask_pixels})")
+        elif iid - 1 in cut_by_border:
+            inst.flagged = "cut by the image border in every camera that sees it: partly out of view"
         instances.append(inst)
     return SceneSegmentation(plane=plane, instances=instances, labels=labels, skipped=skipped)

@@ -69,3 +69,17 @@ def test_a_side_seen_at_a_grazing_angle_stays_one_object():
                              distance=0.9)
     assert len(segment_scene(frames, GeometricSegmentParams(merge_gap=0.0)).instances) > 3  # the slivers
     assert len(segment_scene(frames, GeometricSegmentParams()).instances) == 1
+
+
+def test_a_top_too_large_for_the_view_is_kept_and_flagged():
+    # a cabinet seen from straight above runs off the image: its top stands on hidden support
+    # inside the workspace, so it is an object partly out of view, not the robot base
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import SceneObject, SyntheticScene, box, render_views, yaw_pose
+
+    cab = SceneObject("cabinet", box(0.4, 0.32, 0.23), yaw_pose(0.78, 0.0, 0.0), (0.9, 0.9, 0.9))
+    frames, _ = render_views(SyntheticScene(objects=[cab]), 160, 120, elevations=(89.9,), azimuths=(180.0,),
+                             distance=0.6)
+    tall = [i for i in segment_scene(frames, GeometricSegmentParams()).instances if i.shape.height > 0.2]
+    assert len(tall) == 1 and "out of view" in (tall[0].flagged or "")
