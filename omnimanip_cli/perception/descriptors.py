@@ -73,7 +73,8 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     extents = np.array([max(w, 1e-4), max(h, 1e-4), max(top, 1e-4)])
     open_top: bool | None = False
     if viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02:
-        open_top = cavity_seen(points, viewpoints, center, plane.normal)
+        open_top = cavity_seen(points, viewpoints, center, plane.normal, frames,
+                               top_center=center + plane.normal * top / 2)
     shape = ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
                              aspect=float(top / max(w, 1e-4)), open_top=open_top)
     if viewpoints is not None and frames:
@@ -106,9 +107,12 @@ def top_observable(points: np.ndarray, viewpoints: np.ndarray, up: np.ndarray,
 OPEN_SHARE = 0.12  # share of inward-facing wall points that makes a cavity
 
 
-def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, up: np.ndarray) -> bool | None:
+def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, up: np.ndarray,
+                frames: Sequence[CameraFrame] | None = None, top_center: np.ndarray | None = None) -> bool | None:
     """True when a cavity open at the top was seen, False when none was though one could have been,
-    None when no camera looked down into the top (:func:`top_observable`).
+    None when no camera looked down into the top (:func:`top_observable`). With ``frames``, no cavity
+    seen is a claim only when the middle of the top (``top_center``) lay in such a camera's image: one
+    whose view ends halfway across the object sees the near rim, not the far inner wall.
 
     Only the cameras that look down into the top are asked: a level camera sees the outer wall
     alone, and its points would outvote the inner wall that a steep camera sees through the opening.
@@ -118,15 +122,65 @@ def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, 
     eyes, which = np.unique(viewpoints, axis=0, return_inverse=True)
     which = which.reshape(-1)
     looking = np.zeros(len(points), bool)
+    whole_top = False
     for k in range(len(eyes)):
         mine = which == k
         if mine.sum() >= 20 and top_observable(points[mine], viewpoints[mine], up):
             looking |= mine
+            if frames is None or top_center is None or _in_view(top_center, eyes[k], frames):
+                whole_top = True
     if not looking.any():
         return None
-    if looking.all():
+    if not looking.all() and inward_facing_fraction(points[looking], viewpoints[looking], center, up) > OPEN_SHARE:
+        return True
+    if floor_inside_rim(points[looking], center, up):
+        return True
+    return False if whole_top else None  # no camera had the middle of the top in view: no claim
+
+
+def floor_inside_rim(points: np.ndarray, center: np.ndarray, up: np.ndarray, inner_share: float = 0.3,
+                     drop_share: float = 0.4, rim_share: float = 0.75) -> bool:
+    """A cavity as a camera looking down sees it: a rim all round, the surface inside it far below.
+
+    From (nearly) straight above the inner wall of a vase runs along the rays and shows few points;
+    what shows is its floor, deep below the rim. The points near the vertical axis through
+    ``center`` lie lower than ``drop_share`` of the height below the top, and the rim (points above
+    ``rim_share`` of the height, away from the axis) surrounds them in every quadrant. A laptop's
+    screen rises on one side only; a jar's lid and knob are near the top.
+    """
+    if len(points) < 30:
         return False
-    return inward_facing_fraction(points[looking], viewpoints[looking], center, up) > OPEN_SHARE
+    h = (points - center) @ up
+    lo, hi = float(h.min()), float(h.max())
+    height = hi - lo
+    radial = points - center
+    radial -= np.outer(radial @ up, up)
+    r = np.linalg.norm(radial, axis=1)
+    reach = float(np.percentile(r, 95))
+    inner = r < inner_share * reach
+    if inner.sum() < 5 or np.median(h[inner]) > hi - drop_share * height:
+        return False
+    rim = (h > lo + rim_share * height) & (r > 0.6 * reach)
+    if rim.sum() < 8:
+        return False
+    e1 = np.cross(up, [1.0, 0.0, 0.0]) if abs(up[0]) < 0.9 else np.cross(up, [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(up, e1)
+    angle = np.arctan2(radial[rim] @ e2, radial[rim] @ e1)
+    quadrants = np.unique(np.floor((angle + np.pi) / (np.pi / 2)).astype(int) % 4)
+    return len(quadrants) == 4
+
+
+def _in_view(world: np.ndarray, eye: np.ndarray, frames: Sequence[CameraFrame], margin: int = 4) -> bool:
+    """Whether ``world`` projects inside the image of the camera at ``eye`` (True when none is there)."""
+    from omnimanip_cli.geometry import camera
+
+    for f in frames:
+        if np.linalg.norm(np.asarray(f.T_world_cam, float)[:3, 3] - eye) < 1e-6:
+            uv, z = camera.project(world[None, :], f.K, f.T_world_cam)
+            u, v = float(uv[0, 0]), float(uv[0, 1])
+            return bool(z[0] > 0 and margin <= u < f.width - margin and margin <= v < f.height - margin)
+    return True
 
 
 LEVEL_VIEW_DEG = 15.0  # view rays flatter than this see the front of an object, not its top

@@ -57,3 +57,34 @@ def test_open_top_is_not_claimed_where_no_camera_looks_into_the_top(elevation, e
     seg = segment_scene(frames, GeometricSegmentParams())
     container = max(seg.instances, key=lambda i: len(i.points))
     assert container.shape.open_top is expected
+
+
+def test_a_deep_narrow_opening_seen_from_straight_above_is_open():
+    # from above, a vase's inner wall runs along the rays; its floor far below the rim shows the opening
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import (SceneObject, SyntheticScene, cup, cylinder, render_views,
+                                                    yaw_pose)
+
+    scene = SyntheticScene(objects=[
+        SceneObject("vase", cup(0.032, 0.12, handle=False), yaw_pose(0.5, -0.08, 0.0), (0.5, 0.5, 0.55)),
+        SceneObject("can", cylinder(0.03, 0.12), yaw_pose(0.6, 0.08, 0.0), (0.15, 0.35, 0.85))])
+    frames, _ = render_views(scene, 160, 120, elevations=(89.9,), azimuths=(180.0,), distance=0.6)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    by_y = sorted(seg.instances, key=lambda i: i.shape.center[1])
+    assert [i.shape.open_top for i in by_y] == [True, False]
+
+
+def test_floor_inside_rim_needs_a_deep_floor_and_a_rim_all_round():
+    from omnimanip_cli.perception.descriptors import floor_inside_rim
+
+    up, a = np.array([0.0, 0.0, 1.0]), np.linspace(-np.pi, np.pi, 60, endpoint=False)
+    ring = np.column_stack([0.03 * np.cos(a), 0.03 * np.sin(a), np.full(60, 0.12)])
+    floor = np.column_stack([0.004 * np.cos(a), 0.004 * np.sin(a), np.full(60, 0.01)])
+    top = np.column_stack([0.004 * np.cos(a), 0.004 * np.sin(a), np.full(60, 0.12)])
+    base = np.array([[0.0, 0.0, 0.0], [0.03, 0.0, 0.0]])
+    centre = np.array([0.0, 0.0, 0.06])
+    assert floor_inside_rim(np.concatenate([ring, floor, base]), centre, up)  # a vase from above
+    assert not floor_inside_rim(np.concatenate([ring, top, base]), centre, up)  # a can's lid
+    half = ring[ring[:, 0] > 0]
+    assert not floor_inside_rim(np.concatenate([half, floor, base]), centre, up)  # a laptop's screen
