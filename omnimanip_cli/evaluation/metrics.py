@@ -21,7 +21,7 @@ def best_instance(instance_labels: dict[str, np.ndarray], truth: dict[str, np.nd
         if cam not in instance_labels:
             continue
         values, counts = np.unique(instance_labels[cam][t == gt_label], return_counts=True)
-        for v, c in zip(values.tolist(), counts.tolist()):
+        for v, c in zip(values.tolist(), counts.tolist(), strict=False):
             if v:
                 votes[v] = votes.get(v, 0) + c
     return max(votes, key=lambda k: (votes[k], -k)) if votes else None

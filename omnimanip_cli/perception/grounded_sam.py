@@ -9,9 +9,9 @@ nearest-point rule the geometric backend uses. Needs local checkpoints in transf
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from pathlib import Path
-import re
 from typing import Any
 
 import numpy as np
@@ -52,13 +52,15 @@ def load_models(params: GroundedSamParams) -> dict[str, Any]:
     dino_path, sam_path = _require(params)
     return {
         "dino_processor": AutoProcessor.from_pretrained(dino_path, local_files_only=True),
-        "dino": AutoModelForZeroShotObjectDetection.from_pretrained(dino_path, local_files_only=True).to(params.device).eval(),
+        "dino": AutoModelForZeroShotObjectDetection.from_pretrained(dino_path, local_files_only=True)
+        .to(params.device).eval(),
         "sam_processor": SamProcessor.from_pretrained(sam_path, local_files_only=True),
         "sam": SamModel.from_pretrained(sam_path, local_files_only=True).to(params.device).eval(),
     }
 
 
-def detect(models: dict[str, Any], rgb: np.ndarray, params: GroundedSamParams) -> tuple[np.ndarray, np.ndarray, list[str]]:
+def detect(models: dict[str, Any], rgb: np.ndarray, params: GroundedSamParams
+           ) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """(boxes xyxy (N, 4) in pixels, scores (N,), phrases) for the text prompt."""
     import torch
     from PIL import Image

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from omnimanip_cli.perception.pointcloud import CameraCloud
 from omnimanip_cli.perception.plane import Plane
+from omnimanip_cli.perception.pointcloud import CameraCloud
 
 
 def label_image(cloud: CameraCloud, shape: tuple[int, int], plane: Plane, instance_points: np.ndarray,

@@ -57,7 +57,7 @@ def match_labels(masks: dict[str, np.ndarray], truth: dict[str, np.ndarray]) -> 
         if cam not in truth or not m.any():
             continue
         values, counts = np.unique(truth[cam][m], return_counts=True)
-        for v, c in zip(values.tolist(), counts.tolist()):
+        for v, c in zip(values.tolist(), counts.tolist(), strict=False):
             if v:
                 votes[v] = votes.get(v, 0) + c
     return max(votes, key=lambda k: (votes[k], -k)) if votes else None
@@ -83,7 +83,7 @@ def oracle_segmentation(sim_dir: Path, frames: Sequence[CameraFrame], params: Ge
     for obj in sorted(gt["objects"], key=lambda o: int(o["label"])):
         iid = int(obj["label"])
         pts, cols, eyes = [], [], []
-        for f, c in zip(frames, clouds):
+        for f, c in zip(frames, clouds, strict=False):
             hit = labels[f.name].reshape(-1)[c.pixels] == iid
             pts.append(c.points[hit])
             cols.append(c.colors[hit])

@@ -149,7 +149,7 @@ def surely_seen_through(frames: Sequence[CameraFrame], margin: float):
 
     def seen(world: np.ndarray) -> np.ndarray:
         out = np.zeros(len(world), bool)
-        for frame, depth in zip(frames, near):
+        for frame, depth in zip(frames, near, strict=False):
             uv, z, inside = project(world, frame)
             out |= inside & (z < depth[uv[:, 1], uv[:, 0]] - margin)
         return out

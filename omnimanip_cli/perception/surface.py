@@ -79,8 +79,8 @@ def closed_surface(local: np.ndarray, voxel: float, smoothing: float = 0.8) -> t
     if smoothing > 0:
         solid = ndimage.gaussian_filter(solid, smoothing)
     # open3d indexes the volume [z, y, x] and puts the voxel centre [k, j, i] at (i, j, k)
-    mesh = o3d.t.geometry.TriangleMesh.create_isosurfaces(o3d.core.Tensor(np.ascontiguousarray(solid.transpose(2, 1, 0))),
-                                                          [ISO_LEVEL])
+    volume = o3d.core.Tensor(np.ascontiguousarray(solid.transpose(2, 1, 0)))
+    mesh = o3d.t.geometry.TriangleMesh.create_isosurfaces(volume, [ISO_LEVEL])
     v = mesh.vertex.positions.numpy().astype(np.float64)
     f = mesh.triangle.indices.numpy().astype(np.int64)
     return (v + 0.5) * voxel + lo, f

@@ -88,7 +88,7 @@ def fit_rotational(local: np.ndarray, normals: np.ndarray | None = None, slice_h
     top = float(z.max())
     n_slices = max(1, int(np.ceil(top / slice_height)))
     edges = np.linspace(min(0.0, float(z.min())), top + 1e-9, n_slices + 1)
-    slices = [np.flatnonzero((z >= lo) & (z < hi)) for lo, hi in zip(edges[:-1], edges[1:])]
+    slices = [np.flatnonzero((z >= lo) & (z < hi)) for lo, hi in zip(edges[:-1], edges[1:], strict=False)]
     usable = [s for s in slices if len(s) >= min_slice_points]
     if not usable:
         return None
@@ -115,4 +115,5 @@ def fit_rotational(local: np.ndarray, normals: np.ndarray | None = None, slice_h
     if not spreads:
         return None
     filled = np.where(np.isnan(radius), np.nanmedian(radius), radius)
-    return RotationalFit(center=center, spread=float(np.percentile(spreads, 75)), slice_edges=edges, slice_radius=filled)
+    return RotationalFit(center=center, spread=float(np.percentile(spreads, 75)), slice_edges=edges,
+                         slice_radius=filled)

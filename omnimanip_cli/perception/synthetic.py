@@ -144,14 +144,15 @@ def demo_scene(seed: int = 0) -> SyntheticScene:
     ])
 
 
-def render_views(scene: SyntheticScene, width: int = 160, height: int = 120, elevations: tuple[float, ...] = (45.0, 80.0),
-                 azimuths: tuple[float, ...] = (180.0, 200.0), distance: float = 0.6
+def render_views(scene: SyntheticScene, width: int = 160, height: int = 120,
+                 elevations: tuple[float, ...] = (45.0, 80.0), azimuths: tuple[float, ...] = (180.0, 200.0),
+                 distance: float = 0.6
                  ) -> tuple[list[CameraFrame], dict[str, np.ndarray]]:
     """Frames from cameras on an orbit around the workspace centre, with their label images."""
     K = intrinsics(width, height)
     target = np.array([0.55, 0.0, 0.03])
     frames, labels = [], {}
-    for i, (el, az) in enumerate(zip(elevations, azimuths)):
+    for i, (el, az) in enumerate(zip(elevations, azimuths, strict=False)):
         name = f"cam{i}"
         frame, lab = scene.render(name, K, orbit_camera(target, distance, el, az), width, height)
         frames.append(frame)

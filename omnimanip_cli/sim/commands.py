@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -107,7 +106,7 @@ def oracle(
     task: str = typer.Argument(..., help="Task id (see `sim list`)."),
     trials: int = typer.Option(10, "--trials", min=1, help="Number of seeds."),
     seed_start: int = typer.Option(0, "--seed-start", help="First seed."),
-    json_out: Optional[Path] = typer.Option(None, "--json", help="Write {task, trials, success_rate} here."),
+    json_out: Path | None = typer.Option(None, "--json", help="Write {task, trials, success_rate} here."),
     verbose: bool = typer.Option(False, "-v", "--verbose", help="Print each trial's diagnostics."),
 ) -> None:
     """Run the privileged scripted policy over seeds; print each outcome and the success rate."""
@@ -135,7 +134,7 @@ def oracle(
 def bench(
     task: str = typer.Option("pick_cup_on_dish", "--task", help="Task to time."),
     trials: int = typer.Option(10, "--trials", min=1, help="Oracle seeds to time."),
-    json_out: Optional[Path] = typer.Option(None, "--json", help="Write the numbers here."),
+    json_out: Path | None = typer.Option(None, "--json", help="Write the numbers here."),
 ) -> None:
     """Physics real-time factor (no rendering), one 640x480 RGB-D capture, oracle time over seeds."""
     _check_task(task)
@@ -144,7 +143,8 @@ def bench(
     numbers = run_bench(task, trials)
     cap = numbers["rgbd_capture_640x480_seconds"]
     typer.echo(f"physics real-time factor (Panda + scene, no rendering): {numbers['physics_real_time_factor']:.1f}x")
-    typer.echo(f"RGB-D capture 640x480, one camera: {cap['warm'] * 1000:.0f} ms warm, {cap['first'] * 1000:.0f} ms first")
+    typer.echo(f"RGB-D capture 640x480, one camera: {cap['warm'] * 1000:.0f} ms warm, "
+               f"{cap['first'] * 1000:.0f} ms first")
     typer.echo(f"oracle {task} x {trials} seeds: {numbers['oracle_seconds']:.1f} s, "
                f"success rate {numbers['oracle_success_rate']:.2f}")
     if json_out is not None:

@@ -89,7 +89,7 @@ class SimEnvironment(Environment):
         data = mujoco.MjData(model)
         self._model, self._data = model, data
         state = SimState(model, data)
-        for name, q in zip(robot.ARM_JOINTS, robot.HOME_Q):
+        for name, q in zip(robot.ARM_JOINTS, robot.HOME_Q, strict=False):
             state.set_joint_value(name, float(q))
         for name in robot.FINGER_JOINTS:
             state.set_joint_value(name, robot.FINGER_TRAVEL)
@@ -192,7 +192,7 @@ class SimEnvironment(Environment):
         model, data = self._require()
         state = SimState(model, data)
         q = np.asarray(q, dtype=float)
-        for name, value in zip(robot.ARM_JOINTS, q):
+        for name, value in zip(robot.ARM_JOINTS, q, strict=False):
             state.set_joint_value(name, float(value))
         if gripper is not None:
             for name in robot.FINGER_JOINTS:

@@ -61,7 +61,7 @@ class TcpIK:
         tasks = [self.frame_task, self.posture_task]
         pos_err = rot_err = np.inf
         iteration = 0
-        for iteration in range(1, max_iterations + 1):
+        for iteration in range(1, max_iterations + 1):  # noqa: B007 (reported after the loop)
             T = self._tcp()
             pos_err = float(np.linalg.norm(T[:3, 3] - T_target[:3, 3]))
             rot_err = rotation_angle(T[:3, :3], T_target[:3, :3])

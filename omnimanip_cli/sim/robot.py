@@ -145,7 +145,8 @@ def _gripper_xml(indent: str) -> str:
 {indent}  <geom name="{PREFIX}/hand/mount" type="cylinder" size="0.04 0.005" pos="0 0 0.002" {_ROBOT_COLLISION}
 {indent}        rgba="{_JOINT_RGBA}" mass="0.08"/>
 {indent}  <site name="{TCP_SITE}" pos="0 0 {TCP_OFFSET}" size="0.005" group="4" rgba="1 0 0 0.5"/>
-{indent}  <camera name="{WRIST_CAMERA}" pos="0.065 0 0.02" xyaxes="0 1 0 {np.cos(0.35):.6f} 0 {np.sin(0.35):.6f}" fovy="75"/>
+{indent}  <camera name="{WRIST_CAMERA}" pos="0.065 0 0.02"
+{indent}          xyaxes="0 1 0 {np.cos(0.35):.6f} 0 {np.sin(0.35):.6f}" fovy="75"/>
 {''.join(fingers)}
 {indent}</body>"""
 

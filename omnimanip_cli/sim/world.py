@@ -36,7 +36,8 @@ def _table_xml() -> str:
     return "\n".join(
         [
             f'<body name="table" pos="{fmt([cx, cy, TABLE_TOP_Z - hz])}">',
-            f'  <geom name="table/top" type="box" size="{fmt(TABLE_HALF)}" material="table" friction="0.8 0.005 0.0001"/>',
+            f'  <geom name="table/top" type="box" size="{fmt(TABLE_HALF)}" material="table"'
+            ' friction="0.8 0.005 0.0001"/>',
             "</body>",
             *legs,
         ]
@@ -63,7 +64,8 @@ def scene_xml(scene: TaskScene, third_person: CameraSpec, image_size: tuple[int,
     <map znear="0.01" zfar="50"/>
   </visual>
   <asset>
-    <texture name="floor" type="2d" builtin="checker" rgb1="0.42 0.44 0.46" rgb2="0.36 0.38 0.40" width="256" height="256"/>
+    <texture name="floor" type="2d" builtin="checker" rgb1="0.42 0.44 0.46" rgb2="0.36 0.38 0.40"
+             width="256" height="256"/>
     <material name="floor" texture="floor" texrepeat="6 6"/>
     <material name="table" rgba="0.78 0.70 0.58 1" specular="0.1"/>
     {extra.get("asset", "")}

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from omnimanip_cli.artifacts.io import read_ply, write_ply_atomic
-from omnimanip_cli.artifacts.models import InstancesArtifact, MeshesArtifact, MeshEntry, ObjectPose, PosesArtifact
+from omnimanip_cli.artifacts.models import InstancesArtifact, MeshEntry, MeshesArtifact, ObjectPose, PosesArtifact
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.backends import get_backend, register

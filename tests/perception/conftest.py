@@ -37,6 +37,6 @@ def gt_label_of(seg: SceneSegmentation, labels: dict[str, np.ndarray], iid: int)
     votes: dict[int, int] = {}
     for cam, lab in seg.labels.items():
         values, counts = np.unique(labels[cam][lab == iid], return_counts=True)
-        for v, c in zip(values.tolist(), counts.tolist()):
+        for v, c in zip(values.tolist(), counts.tolist(), strict=False):
             votes[v] = votes.get(v, 0) + c
     return max(votes, key=votes.get)

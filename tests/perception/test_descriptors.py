@@ -63,8 +63,7 @@ def test_a_deep_narrow_opening_seen_from_straight_above_is_open():
     # from above, a vase's inner wall runs along the rays; its floor far below the rim shows the opening
     from omnimanip_cli.perception.config import GeometricSegmentParams
     from omnimanip_cli.perception.segmentation import segment_scene
-    from omnimanip_cli.perception.synthetic import (SceneObject, SyntheticScene, cup, cylinder, render_views,
-                                                    yaw_pose)
+    from omnimanip_cli.perception.synthetic import SceneObject, SyntheticScene, cup, cylinder, render_views, yaw_pose
 
     scene = SyntheticScene(objects=[
         SceneObject("vase", cup(0.032, 0.12, handle=False), yaw_pose(0.5, -0.08, 0.0), (0.5, 0.5, 0.55)),

@@ -31,6 +31,6 @@ def test_masks_of_the_first_camera_become_labelled_instances(views):
     masks = np.stack([labels["cam0"] == k for k in (1, 2, 3)])
     seg = lift_masks(frames, masks, ["cup", "block", "can"], GeometricSegmentParams())
     assert [i.label for i in seg.instances] == ["cup", "block", "can"]
-    for inst, k in zip(seg.instances, (1, 2, 3)):
+    for inst, k in zip(seg.instances, (1, 2, 3), strict=False):
         m = seg.labels["cam1"] == inst.id
         assert (m & (labels["cam1"] == k)).sum() / max(1, m.sum()) > 0.9  # the other camera agrees

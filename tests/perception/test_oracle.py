@@ -6,8 +6,13 @@ import pytest
 from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import write_npz_atomic, write_ply_atomic
 from omnimanip_cli.perception.config import GeometricSegmentParams
-from omnimanip_cli.perception.oracle import (match_labels, oracle_mesh, oracle_segmentation, read_ground_truth,
-                                             symmetry_class)
+from omnimanip_cli.perception.oracle import (
+    match_labels,
+    oracle_mesh,
+    oracle_segmentation,
+    read_ground_truth,
+    symmetry_class,
+)
 
 
 def fake_sim_dir(tmp_path, scene, views):

@@ -107,12 +107,13 @@ def test_an_unobservable_open_top_is_no_evidence(task: str, tmp_path: Path) -> N
 
 def test_a_seen_closed_top_still_counts_against_a_cup(tmp_path: Path) -> None:
     cup = measured(2, "wide cup", "white", (0.6, -0.1)).model_copy(update={"open_top": False})
-    from omnimanip_cli.reasoning.rules.matching import shape_cost
-    from omnimanip_cli.reasoning.rules.knowledge import load_knowledge
     from omnimanip_cli.reasoning.decompose import candidate_from_instance
+    from omnimanip_cli.reasoning.rules.knowledge import load_knowledge
+    from omnimanip_cli.reasoning.rules.matching import shape_cost
 
     kb = load_knowledge()
     unseen = candidate_from_instance(cup.model_copy(update={"open_top": None}))
     seen_open = candidate_from_instance(cup.model_copy(update={"open_top": True}))
     closed = candidate_from_instance(cup)
-    assert shape_cost(kb.noun("cup"), unseen) == shape_cost(kb.noun("cup"), seen_open) < shape_cost(kb.noun("cup"), closed)
+    cup_noun = kb.noun("cup")
+    assert shape_cost(cup_noun, unseen) == shape_cost(cup_noun, seen_open) < shape_cost(cup_noun, closed)

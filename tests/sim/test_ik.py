@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from omnimanip_cli.environment.protocol import EnvironmentError_
 from omnimanip_cli.sim import robot, scripted
 from omnimanip_cli.sim.errors import IKError
-from omnimanip_cli.environment.protocol import EnvironmentError_
 from omnimanip_cli.sim.ik import TcpIK
 from omnimanip_cli.sim.transforms import rotation_angle
 

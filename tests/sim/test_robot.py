@@ -19,7 +19,7 @@ def _dh_product(q: np.ndarray) -> np.ndarray:
         )
 
     M = np.eye(4)
-    for (a, d, alpha), theta in zip(robot.DH_PARAMS, q):
+    for (a, d, alpha), theta in zip(robot.DH_PARAMS, q, strict=False):
         M = M @ T(a, d, alpha, theta)
     return M @ T(0.0, robot.FLANGE_D, 0.0, 0.0)
 
@@ -32,7 +32,7 @@ def test_flange_pose_matches_dh_product_at_random_configurations() -> None:
     lo, hi = np.array(robot.JOINT_LIMITS).T
     for _ in range(20):
         q = rng.uniform(lo, hi)
-        for name, value in zip(robot.ARM_JOINTS, q):
+        for name, value in zip(robot.ARM_JOINTS, q, strict=False):
             data.qpos[model.jnt_qposadr[model.joint(name).id]] = value
         mujoco.mj_kinematics(model, data)
         expected = _dh_product(q)
@@ -42,7 +42,7 @@ def test_flange_pose_matches_dh_product_at_random_configurations() -> None:
 
 def test_joint_limits_and_tcp_offset_in_model() -> None:
     model = mujoco.MjModel.from_xml_string(robot.robot_only_xml(with_gripper=True))
-    for name, (lo, hi) in zip(robot.ARM_JOINTS, robot.JOINT_LIMITS):
+    for name, (lo, hi) in zip(robot.ARM_JOINTS, robot.JOINT_LIMITS, strict=False):
         j = model.joint(name)
         assert model.jnt_limited[j.id]
         np.testing.assert_allclose(model.jnt_range[j.id], [lo, hi])

@@ -11,15 +11,14 @@ import trimesh
 
 from omnimanip_cli.artifacts.io import read_ply
 from omnimanip_cli.artifacts.models import InstancesArtifact, MeshesArtifact
+from omnimanip_cli.artifacts.observation import write_observation
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.config import RunConfig
+from omnimanip_cli.perception.synthetic import demo_observation
 from omnimanip_cli.stages.base import NotBuiltError, StageContext, StageFailed
 from omnimanip_cli.stages.mesh import STAGE as MESH
 from omnimanip_cli.stages.segment import STAGE as SEGMENT
-
-from omnimanip_cli.artifacts.observation import write_observation
-from omnimanip_cli.perception.synthetic import demo_observation
 
 
 def synthetic_run(root: Path, seed: int = 0) -> RunDir:
