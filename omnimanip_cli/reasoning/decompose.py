@@ -22,6 +22,7 @@ def candidate_from_instance(inst: Instance) -> ObjectCandidate:
         mark=inst.id, center=_r(inst.center), bbox_min=_r(inst.bbox_min), bbox_max=_r(inst.bbox_max),
         extents=_r(inst.extents), height=round(inst.height, 4), aspect=round(inst.aspect, 3),
         open_top=inst.open_top, color_name=inst.color_name, label=inst.label, flagged=inst.flagged,
+        depth_estimated=inst.depth_estimated,
     )
 
 

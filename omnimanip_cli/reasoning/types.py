@@ -51,6 +51,8 @@ class ObjectCandidate(_Strict):
     color_name: str
     label: str | None = None
     flagged: str | None = None
+    depth_estimated: bool = Field(False, description="seen from one level side: the extent away from the "
+                                  "camera is an estimate, not observed")
 
 
 class StageRef(_Strict):

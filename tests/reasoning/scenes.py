@@ -42,7 +42,8 @@ MEASURED = {
 
 
 def instance(iid: int, extents: tuple[float, float, float], color: str, open_top: bool,
-             xy: tuple[float, float] = (0.5, 0.0), z0: float = 0.0, label: str | None = None) -> Instance:
+             xy: tuple[float, float] = (0.5, 0.0), z0: float = 0.0, label: str | None = None,
+             depth_estimated: bool = False) -> Instance:
     """An instance standing at ``xy`` with its bottom at ``z0`` (table top at z = 0)."""
     long, short, h = extents
     x, y = xy
@@ -50,7 +51,7 @@ def instance(iid: int, extents: tuple[float, float, float], color: str, open_top
         id=iid, label=label, point_count=800, center=[x, y, z0 + h / 2],
         bbox_min=[x - long / 2, y - short / 2, z0], bbox_max=[x + long / 2, y + short / 2, z0 + h],
         extents=list(extents), height=h, aspect=h / long, open_top=open_top,
-        mean_color=[0.5, 0.5, 0.5], color_name=color,
+        mean_color=[0.5, 0.5, 0.5], color_name=color, depth_estimated=depth_estimated,
     )
 
 

@@ -10,7 +10,7 @@ import pytest
 from omnimanip_cli.reasoning.config import ReasonerConfig
 from omnimanip_cli.reasoning.decompose import plan_task
 from omnimanip_cli.reasoning.errors import ObjectNotFound
-from tests.reasoning.scenes import DISTRACTORS, distractor, measured, scene, task_scenes
+from tests.reasoning.scenes import DISTRACTORS, distractor, instance, measured, scene, task_scenes
 
 RULES = ReasonerConfig(backend="rules")
 TASKS = task_scenes()
@@ -117,3 +117,56 @@ def test_a_seen_closed_top_still_counts_against_a_cup(tmp_path: Path) -> None:
     closed = candidate_from_instance(cup)
     cup_noun = kb.noun("cup")
     assert shape_cost(cup_noun, unseen) == shape_cost(cup_noun, seen_open) < shape_cost(cup_noun, closed)
+
+
+# level view (0 deg), as segment measures it on tuning seeds 100-109: extents, open top, depth estimated
+LEVEL_VIEW = {
+    "dish edge-on": ((0.140, 0.050, 0.018), None, True),   # seen past the cup: its depth bounded by free space
+    "mug": ((0.062, 0.026, 0.090), None, False),
+    "holder": ((0.034, 0.034, 0.082), False, True),
+    "bin": ((0.182, 0.160, 0.100), False, True),
+    "battery": ((0.055, 0.027, 0.017), None, False),
+    "block front": ((0.055, 0.026, 0.045), None, False),    # a block turned edge-on: one face wide
+    "can": ((0.060, 0.060, 0.108), None, True),
+    "ball": ((0.053, 0.053, 0.055), None, True),
+    "bowl": ((0.088, 0.088, 0.034), None, True),
+    "bottle": ((0.049, 0.049, 0.158), False, True),
+}
+
+
+def _level_view(iid: int, kind: str, colour: str, xy: tuple[float, float], z0: float = 0.0):
+    extents, open_top, estimated = LEVEL_VIEW[kind]
+    return instance(iid, extents, colour, open_top, xy, z0, depth_estimated=estimated)
+
+
+def test_level_view_dish_seen_edge_on_still_carries_the_cup(tmp_path: Path) -> None:
+    # an estimated depth below a noun's range is no evidence against it: the dish is 5 cm "deep"
+    instances = scene(_level_view(1, "dish edge-on", "blue", (0.5, 0.0)), _level_view(2, "mug", "yellow", (0.5, 0.0), 0.018),
+                      _level_view(3, "ball", "red", (0.3, -0.2)), _level_view(4, "block front", "blue", (0.6, 0.25)))
+    plan = plan_task(RULES, tmp_path, "pick up the cup on the dish", instances, {})
+    assert {o.label: o.instance_id for o in plan.objects} == {"cup": 2, "dish": 1}
+
+
+def test_level_view_containers_match(tmp_path: Path) -> None:
+    others = [_level_view(k + 5, kind, "grey", SPOTS[k]) for k, kind in enumerate(["block front", "can", "ball", "bowl",
+                                                                              "bottle"])]
+    plan = plan_task(RULES, tmp_path, "recycle the battery",
+                     scene(_level_view(1, "bin", "blue", (0.5, 0.0)), _level_view(2, "battery", "green", (0.4, 0.2)), *others), {})
+    assert {o.label: o.instance_id for o in plan.objects} == {"battery": 2, "recycling bin": 1}
+
+
+# (a cup among level-view distractors alone is not covered: a can or ball whose top no camera saw
+# costs about 1.1 as a cup, the open top being what tells them apart)
+@pytest.mark.parametrize(("instruction", "noun"), [
+    ("insert the pen into the holder", "holder"),
+    ("recycle the battery", "recycling bin"),
+])
+def test_level_view_distractors_are_not_task_nouns(instruction: str, noun: str, tmp_path: Path) -> None:
+    # the level-view distractors alone, depth estimated like the containers: still "not in the scene"
+    kinds = ["block front", "can", "ball", "bowl", "bottle"]
+    keep = {"insert the pen into the holder": [measured(1, "pen", "red", (0.4, 0.2))],
+            "recycle the battery": [_level_view(1, "battery", "green", (0.4, 0.2))]}[instruction]
+    instances = scene(*keep, *[_level_view(k + 5, kind, "grey", SPOTS[k]) for k, kind in enumerate(kinds)])
+    with pytest.raises(ObjectNotFound) as e:
+        plan_task(RULES, tmp_path, instruction, instances, {})
+    assert noun in e.value.noun or e.value.noun in noun

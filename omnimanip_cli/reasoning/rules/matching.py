@@ -6,6 +6,8 @@ Cost of a noun for an instance (0 = fits everything the vocabulary expects):
   TYPICAL_COST inside it, growing from the range's (geometric) centre: breaks ties between nouns
   whose ranges overlap (a can also fits the jar's range, but at its edge). A short extent below its
   range counts SHORT_UNDER_WEIGHT as much: one view truncates an object's depth, never inflates it;
+  and nothing when segment did not observe it at all but bounded it by free space
+  (``depth_estimated``: a level view of one side; a dish seen edge-on behind a cup is 5 cm deep);
 - a cavity seen where the noun has none: OPEN_TOP_COST; no cavity seen where the noun has one:
   OPEN_MISSED_COST (as strong: it is what tells a cup from a can); an open top segment could not
   observe (None: no camera looked into the top) is no evidence either way; a named colour not matching: COLOUR_COST;
@@ -63,7 +65,8 @@ def _outside(value: float, lo: float, hi: float, under_weight: float = 1.0) -> f
 def shape_cost(spec: NounSpec, c: ObjectCandidate) -> float:
     """How well the instance's extents, aspect and open top fit the noun (colour and label aside)."""
     e = spec.extents
-    cost = (_outside(c.extents[0], *e.long) + _outside(c.extents[1], *e.short, SHORT_UNDER_WEIGHT)
+    under = 0.0 if c.depth_estimated else SHORT_UNDER_WEIGHT  # an estimated depth is no evidence below range
+    cost = (_outside(c.extents[0], *e.long) + _outside(c.extents[1], *e.short, under)
             + _outside(c.extents[2], *e.height) + _outside(c.aspect, *spec.aspect))
     if spec.open_top is not None and c.open_top is not None and spec.open_top != c.open_top:
         cost += OPEN_TOP_COST if c.open_top else OPEN_MISSED_COST
