@@ -141,7 +141,8 @@ def _level_view(iid: int, kind: str, colour: str, xy: tuple[float, float], z0: f
 
 def test_level_view_dish_seen_edge_on_still_carries_the_cup(tmp_path: Path) -> None:
     # an estimated depth below a noun's range is no evidence against it: the dish is 5 cm "deep"
-    instances = scene(_level_view(1, "dish edge-on", "blue", (0.5, 0.0)), _level_view(2, "mug", "yellow", (0.5, 0.0), 0.018),
+    instances = scene(_level_view(1, "dish edge-on", "blue", (0.5, 0.0)),
+                      _level_view(2, "mug", "yellow", (0.5, 0.0), 0.018),
                       _level_view(3, "ball", "red", (0.3, -0.2)), _level_view(4, "block front", "blue", (0.6, 0.25)))
     plan = plan_task(RULES, tmp_path, "pick up the cup on the dish", instances, {})
     assert {o.label: o.instance_id for o in plan.objects} == {"cup": 2, "dish": 1}
@@ -151,7 +152,8 @@ def test_level_view_containers_match(tmp_path: Path) -> None:
     others = [_level_view(k + 5, kind, "grey", SPOTS[k]) for k, kind in enumerate(["block front", "can", "ball", "bowl",
                                                                               "bottle"])]
     plan = plan_task(RULES, tmp_path, "recycle the battery",
-                     scene(_level_view(1, "bin", "blue", (0.5, 0.0)), _level_view(2, "battery", "green", (0.4, 0.2)), *others), {})
+                     scene(_level_view(1, "bin", "blue", (0.5, 0.0)),
+                           _level_view(2, "battery", "green", (0.4, 0.2)), *others), {})
     assert {o.label: o.instance_id for o in plan.objects} == {"battery": 2, "recycling bin": 1}
 
 
