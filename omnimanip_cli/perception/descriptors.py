@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -72,7 +72,8 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     center = T[:3, 3] + T[:3, :2] @ np.array([cx, cy]) + plane.normal * top / 2.0
     extents = np.array([max(w, 1e-4), max(h, 1e-4), max(top, 1e-4)])
     open_top: bool | None = False
-    if viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02:
+    tested = viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02
+    if tested:
         open_top = cavity_seen(points, viewpoints, center, plane.normal, frames,
                                top_center=center + plane.normal * top / 2)
     shape = ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
@@ -82,6 +83,12 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
         if deeper is not None:
             view_dir, visible, depth = deeper
             shape = _deepen(shape, points, plane, view_dir, visible, depth)
+            if not tested and top >= 0.015:
+                # a front shell too thin for the cavity test is no closed top: ask the test about
+                # the deepened object (None when no camera looked down into its top)
+                shape = replace(shape, open_top=cavity_seen(
+                    points, viewpoints, shape.center, plane.normal, frames,
+                    top_center=shape.center + plane.normal * top / 2))
     return shape
 
 

@@ -87,3 +87,18 @@ def test_floor_inside_rim_needs_a_deep_floor_and_a_rim_all_round():
     assert not floor_inside_rim(np.concatenate([ring, top, base]), centre, up)  # a can's lid
     half = ring[ring[:, 0] > 0]
     assert not floor_inside_rim(np.concatenate([half, floor, base]), centre, up)  # a laptop's screen
+
+
+def test_a_front_shell_too_thin_for_the_cavity_test_claims_no_closed_top():
+    # a narrow vase seen from one level side: its visible shell is too thin to test for a cavity, and
+    # nothing looked into its top: the top is unobserved (None), not closed
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import SceneObject, SyntheticScene, cup, render_views, yaw_pose
+
+    scene = SyntheticScene(objects=[SceneObject("vase", cup(0.018, 0.11, handle=False), yaw_pose(0.55, 0.0, 0.0),
+                                                (0.2, 0.6, 0.6))])
+    frames, _ = render_views(scene, 200, 150, elevations=(2.0,), azimuths=(180.0,), distance=0.9)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    vase = max(seg.instances, key=lambda i: len(i.points))
+    assert vase.shape.one_sided and vase.shape.open_top is None, (vase.shape.extents, vase.shape.open_top)
