@@ -112,6 +112,8 @@ def top_observable(points: np.ndarray, viewpoints: np.ndarray, up: np.ndarray,
 
 
 OPEN_SHARE = 0.12  # share of inward-facing wall points that makes a cavity
+INNER_REACH = 0.95  # an inner wall lies inside this share of the outer radius
+RIM_MARGIN = 0.005  # and this far below the top of the outer wall (m)
 
 
 def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, up: np.ndarray,
@@ -286,7 +288,14 @@ def inward_facing_fraction(points: np.ndarray, viewpoints: np.ndarray, center: n
     if upper.sum() < 10:
         return 0.0
     cos = np.einsum("ij,ij->i", radial[upper], n_h[upper]) / rn[upper]
-    inward = cos < -0.5
+    r = np.linalg.norm(radial[upper], axis=1)
+    # an inner wall lies inside the outer one: a point at the outer radius facing in is the outer wall
+    # seen grazing (its normal ambiguous), not a cavity; and it lies within the outer wall's height,
+    # not on what rises above the rim (a lid's knob bar from straight above)
+    reach = float(np.percentile(r, 95))
+    outer = (cos > 0.5) & (r > 0.7 * reach)
+    rim = float(h[upper][outer].max()) if outer.any() else float(h.max())
+    inward = (cos < -0.5) & (r < INNER_REACH * reach) & (h[upper] < rim - RIM_MARGIN)
     if inward.sum() < 5:
         return 0.0
     # a cavity's rim runs all round: the outer wall on the camera's side reaches up as high as the

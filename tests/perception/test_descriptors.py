@@ -102,3 +102,28 @@ def test_a_front_shell_too_thin_for_the_cavity_test_claims_no_closed_top():
     seg = segment_scene(frames, GeometricSegmentParams())
     vase = max(seg.instances, key=lambda i: len(i.points))
     assert vase.shape.one_sided and vase.shape.open_top is None, (vase.shape.extents, vase.shape.open_top)
+
+
+def test_a_lid_with_a_knob_bar_seen_from_straight_above_is_no_opening():
+    # a jar from above: the knob bar's sides and the grazing outer wall may face the axis, but neither
+    # lies inside the outer wall and below its rim, where an inner wall would be
+    import trimesh
+
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import (SceneObject, SyntheticScene, box, cup, cylinder, render_views,
+                                                    yaw_pose)
+
+    body = cylinder(0.047, 0.14)
+    lid = cylinder(0.047, 0.012)
+    lid.apply_translation([0.0, 0.0, 0.14])
+    knob = box(0.06, 0.012, 0.012)
+    knob.apply_translation([0.0, 0.0, 0.152])
+    jar = trimesh.util.concatenate([body, lid, knob])
+    scene = SyntheticScene(objects=[
+        SceneObject("jar", jar, yaw_pose(0.5, -0.08, 0.0), (0.9, 0.9, 0.85)),
+        SceneObject("holder", cup(0.02, 0.085, handle=False), yaw_pose(0.55, 0.1, 0.0), (0.5, 0.3, 0.2))])
+    frames, _ = render_views(scene, 200, 150, elevations=(89.9,), azimuths=(180.0,), distance=0.6)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    by_y = sorted(seg.instances, key=lambda i: i.shape.center[1])
+    assert [i.shape.open_top for i in by_y] == [False, True]
