@@ -111,8 +111,15 @@ def test_a_lid_with_a_knob_bar_seen_from_straight_above_is_no_opening():
 
     from omnimanip_cli.perception.config import GeometricSegmentParams
     from omnimanip_cli.perception.segmentation import segment_scene
-    from omnimanip_cli.perception.synthetic import (SceneObject, SyntheticScene, box, cup, cylinder, render_views,
-                                                    yaw_pose)
+    from omnimanip_cli.perception.synthetic import (
+        SceneObject,
+        SyntheticScene,
+        box,
+        cup,
+        cylinder,
+        render_views,
+        yaw_pose,
+    )
 
     body = cylinder(0.047, 0.14)
     lid = cylinder(0.047, 0.012)
