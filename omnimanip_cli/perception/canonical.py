@@ -55,6 +55,22 @@ def footprint_axes(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return (d1, d2) if w >= h else (d2, -d1)
 
 
+TOP_BAND = 0.008  # m below the highest point: what rises above a lid (a knob)
+BAR_ELONGATION = 1.4  # long / short spread of that top part from which it is a bar
+
+
+def _top_bar_axis(local: np.ndarray) -> np.ndarray | None:
+    """The horizontal direction of an elongated part on top of a body of revolution (a jar lid's knob
+    bar), or None: a round body gives its footprint no direction, its top part may."""
+    top = local[local[:, 2] > local[:, 2].max() - TOP_BAND, :2]
+    if len(top) < 20:
+        return None
+    values, vectors = np.linalg.eigh(np.cov((top - top.mean(axis=0)).T))
+    if values[0] <= 0 or np.sqrt(values[1] / values[0]) < BAR_ELONGATION:
+        return None
+    return vectors[:, 1]
+
+
 def canonical_frame(vertices: np.ndarray, faces: np.ndarray, plane: Plane, *, samples: int = 4000,
                     rotational_tolerance: float = 0.07, bilateral_tolerance: float = 0.02, seed: int = 0
                     ) -> CanonicalFrame:
@@ -86,7 +102,9 @@ def canonical_frame(vertices: np.ndarray, faces: np.ndarray, plane: Plane, *, sa
             x2d = resultant / np.linalg.norm(resultant)
             imbalance = float(feature.mean())
         else:
-            x2d, imbalance = e1, 0.0
+            x2d, imbalance = _top_bar_axis(local), 0.0
+            if x2d is None:
+                x2d = e1
     else:
         lo, hi = local[:, :2].min(axis=0), local[:, :2].max(axis=0)
         scores = []

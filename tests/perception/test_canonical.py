@@ -47,3 +47,20 @@ def test_side_imbalance_sign():
 def test_degenerate_mesh_is_a_clear_error():
     with pytest.raises(TooSparseError):
         canonical_frame(np.zeros((3, 3)), np.array([[0, 1, 2]]), TABLE)
+
+
+def test_a_round_body_takes_its_x_from_a_bar_on_top():
+    # a jar: a body of revolution whose only direction is the lid's knob bar (here along 30 deg)
+    import trimesh
+
+    yaw = np.radians(30.0)
+    knob = box(0.06, 0.012, 0.012)
+    knob.apply_transform(trimesh.transformations.rotation_matrix(yaw, [0, 0, 1]))
+    knob.apply_translation([0.0, 0.0, 0.15])
+    jar = trimesh.util.concatenate([cylinder(0.047, 0.15), knob])
+    jar.apply_translation([0.5, 0.1, 0.0])
+    plane = Plane(normal=np.array([0.0, 0.0, 1.0]), offset=0.0, inliers=100)
+    frame = canonical_frame(np.asarray(jar.vertices), np.asarray(jar.faces), plane)
+    x = frame.T_world_canon[:3, 0]
+    angle = np.degrees(np.arccos(min(1.0, abs(x[0] * np.cos(yaw) + x[1] * np.sin(yaw)))))
+    assert angle < 5.0, angle
