@@ -38,8 +38,9 @@ class GeometricSegmentParams(_Section):
                                            "was seen through by a camera (its lower part hidden by its top)")
     attach_distance: float = Field(0.05, ge=0, description="a floating cluster this close to an object joins it "
                                    "(an open drawer seen apart from its cabinet), m")
-    drop_cut_by_border: bool = Field(True, description="skip clusters cut by the image border in every camera "
-                                     "that sees them (robot base, objects out of view)")
+    drop_cut_by_border: bool = Field(False, description="skip clusters cut by the image border in every camera "
+                                     "that sees them; False keeps them, flagged as partly out of view (the "
+                                     "workspace box already keeps the robot base out)")
     split_stacked: bool = Field(True, description="split an object from the thin, wider, differently coloured "
                                 "support it stands on (cup on a dish)")
     min_mask_pixels: int = Field(20, ge=1, description="an instance seen by fewer pixels in every camera is "

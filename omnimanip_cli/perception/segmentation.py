@@ -101,11 +101,15 @@ def skip_reason(members: np.ndarray, heights: np.ndarray, camera_index: np.ndarr
     if float(heights.min()) > params.max_float_height:
         return (f"cluster of {len(members)} points at {where}: its lowest point is {heights.min():.3f} m above "
                 f"the plane, it does not stand on it (robot, held object)")
-    if params.drop_cut_by_border and all(_touches_border(pixels[camera_index == ci], sizes[ci])
-                                         for ci in np.unique(camera_index)):
+    if params.drop_cut_by_border and cut_in_every_camera(camera_index, pixels, sizes):
         return (f"cluster of {len(members)} points at {where}: cut by the image border in every camera "
-                "that sees it (robot base, object out of view)")
+                "that sees it (drop_cut_by_border)")
     return None
+
+
+def cut_in_every_camera(camera_index: np.ndarray, pixels: np.ndarray, sizes: list[tuple[int, int]]) -> bool:
+    """Whether a cluster touches the image border in every camera that sees it (partly out of view)."""
+    return all(_touches_border(pixels[camera_index == ci], sizes[ci]) for ci in np.unique(camera_index))
 
 
 def column_seen_free(members: np.ndarray, plane: Plane, frames: Sequence[CameraFrame], *, low: float,
@@ -194,6 +198,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     skipped: list[str] = []
     kept: list[np.ndarray] = []
     floating: list[np.ndarray] = []
+    cut_by_border: set[int] = set()  # indices into kept
     sizes = [(f.height, f.width) for f in frames]
     groups = [c.indices for c in euclidean_clusters(pts[candidate], params.cluster_eps)]
     if params.merge_gap > 0:
@@ -214,9 +219,12 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
                                  sizes, params)
             if reason:
                 skipped.append(reason)
-            else:
-                kept.append(pts[part])
-    cut_by_border: set[int] = set()  # indices into kept
+                continue
+            # an object standing on the plane but running off every image (a cabinet near the view's edge)
+            # is still an object: kept, and flagged as partly out of view
+            if cut_in_every_camera(fused.camera_index[ds][part], fused.pixels[ds][part], sizes):
+                cut_by_border.add(len(kept))
+            kept.append(pts[part])
     for part in floating:  # an open drawer or a lid seen apart from its body joins it; a gripper does not
         host = nearest_cluster(pts[part], kept, params.attach_distance)
         if host is not None:
@@ -230,7 +238,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
             lenient = params.model_copy(update={"max_float_height": float("inf"), "drop_cut_by_border": False})
             reason = skip_reason(*args, lenient)
             if reason is None:
-                if skip_reason(*args, params.model_copy(update={"max_float_height": float("inf")})) is not None:
+                if cut_in_every_camera(args[2], args[3], sizes):
                     cut_by_border.add(len(kept))
                 kept.append(pts[part])
                 continue

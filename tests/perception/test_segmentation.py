@@ -83,3 +83,20 @@ def test_a_top_too_large_for_the_view_is_kept_and_flagged():
                              distance=0.6)
     tall = [i for i in segment_scene(frames, GeometricSegmentParams()).instances if i.shape.height > 0.2]
     assert len(tall) == 1 and "out of view" in (tall[0].flagged or "")
+
+
+def test_an_object_standing_at_the_edge_of_every_view_is_kept_and_flagged():
+    # a cabinet whose front corner runs off the only camera's image is still an object on the table;
+    # with drop_cut_by_border it is skipped instead
+    from omnimanip_cli.perception.synthetic import SceneObject, box, cylinder, yaw_pose
+
+    cab = SceneObject("cabinet", box(0.3, 0.26, 0.2), yaw_pose(0.62, -0.12, 0.3), (0.55, 0.55, 0.58))
+    can = SceneObject("can", cylinder(0.03, 0.1), yaw_pose(0.55, 0.05, 0.0), (0.15, 0.35, 0.85))
+    frames, _ = render_views(SyntheticScene(objects=[cab, can]), 160, 120, elevations=(45.0,), azimuths=(180.0,),
+                             distance=0.6)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    tall = [i for i in seg.instances if i.shape.height > 0.15]
+    assert len(tall) == 1 and "out of view" in (tall[0].flagged or ""), seg.skipped
+    dropped = segment_scene(frames, GeometricSegmentParams(drop_cut_by_border=True))
+    assert not [i for i in dropped.instances if i.shape.height > 0.15]
+    assert any("drop_cut_by_border" in s for s in dropped.skipped)
