@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from omnimanip_cli.sim.environment import SimEnvironment
-from omnimanip_cli.sim.errors import IKError
 from omnimanip_cli.sim.tasks import get_task
-from omnimanip_cli.sim.transforms import pose, rot_x, rot_y, rot_z
+from omnimanip_cli.sim.transforms import pose, rot_x, rot_y
+from tests.sim.tasks.holding import hold_upright_stick
 
 SEED = 4
 
@@ -82,20 +82,8 @@ def test_stem_end_above_rim_fails(env: SimEnvironment) -> None:
 
 def test_flower_still_held_fails(env: SimEnvironment) -> None:
     _stand_flower(env, _vase_floor(env) + [0.0, 0.0, 0.004])
-    gt = env.ground_truth()
-    grasp = gt.part_position("flower", "grasp")
-    radius = env.scene.params["flower"]["stem_radius"]
-    # fingers across the vertical stem, approach horizontal (TCP x down the stem)
-    for phi in (np.pi / 2, -np.pi / 2, np.pi / 4, -np.pi / 4):
-        T = pose(rot_z(phi) @ rot_y(np.pi / 2), grasp)
-        try:
-            q = env.ik.solve(T, env.state.arm_q()).q
-            break
-        except IKError:
-            continue
-    env.set_arm_configuration(q, gripper=(radius - 0.001) / 0.04)
-    env.command(T, 0.0)
-    env.step(0.3)
+    stem_radius = env.scene.params["flower"]["stem_radius"]
+    hold_upright_stick(env, env.ground_truth().part_position("flower", "grasp"), stem_radius)
     d = env.diagnostics()
     assert d["end_inside"] and not d["released"], d
     assert not env.success()
