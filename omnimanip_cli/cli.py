@@ -237,22 +237,13 @@ def init(
     typer.echo(f"wrote {obs_dir}; next: omnimanip run {run_dir}")
 
 
-def _mount(module: str, attr: str, name: str, help_text: str) -> None:
-    import importlib
+from omnimanip_cli.evaluation.commands import eval_app  # noqa: E402  (sub-apps mount after the commands)
+from omnimanip_cli.reasoning.commands import reasoner_app  # noqa: E402
+from omnimanip_cli.sim.commands import sim_app  # noqa: E402
 
-    try:
-        sub = getattr(importlib.import_module(module), attr)
-    except ModuleNotFoundError as e:
-        if e.name is None or not module.startswith(e.name):
-            raise
-        return
-    app.add_typer(sub, name=name, help=help_text)
-
-
-_mount("omnimanip_cli.sim.commands", "sim_app", "sim",
-       "The simulated task suite: list, capture, render, oracle, bench.")
-_mount("omnimanip_cli.evaluation.commands", "eval_app", "eval", "Measure the stages against simulator ground truth.")
-_mount("omnimanip_cli.reasoning.commands", "reasoner_app", "reasoner", "Check the configured reasoner.")
+app.add_typer(sim_app, name="sim", help="The simulated task suite: list, capture, render, oracle, bench.")
+app.add_typer(eval_app, name="eval", help="Measure the stages against simulator ground truth.")
+app.add_typer(reasoner_app, name="reasoner", help="Check the configured reasoner.")
 
 
 def main() -> None:

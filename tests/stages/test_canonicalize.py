@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -10,32 +9,18 @@ import pytest
 
 from omnimanip_cli.artifacts.io import read_ply
 from omnimanip_cli.artifacts.models import MeshesArtifact, PosesArtifact
-from omnimanip_cli.artifacts.observation import write_observation
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.config import RunConfig
-from omnimanip_cli.perception.synthetic import demo_observation
 from omnimanip_cli.stages.base import NotBuiltError, StageContext
 from omnimanip_cli.stages.canonicalize import STAGE as CANON
 from omnimanip_cli.stages.mesh import STAGE as MESH
-from omnimanip_cli.stages.segment import STAGE as SEGMENT
+from tests.stages.runs import copy_run, segmented_run
 
 
 @pytest.fixture(scope="module")
 def segmented(tmp_path_factory: pytest.TempPathFactory) -> RunDir:
-    run = RunDir(tmp_path_factory.mktemp("canon") / "run")
-    obs, _, _ = demo_observation(1)
-    write_observation(run.root, obs)
-    try:
-        SEGMENT.run(StageContext(run=run, config=RunConfig(), out=run.stage_dir("segment")))
-    except NotBuiltError:  # no reasoner yet: instances and masks are written before it is asked
-        pass
-    return run
-
-
-def copy_run(run: RunDir, dest: Path) -> RunDir:
-    shutil.copytree(run.root, dest)
-    return RunDir(dest)
+    return segmented_run(tmp_path_factory.mktemp("canon") / "run", seed=1)
 
 
 def run_mesh(run: RunDir) -> MeshesArtifact:

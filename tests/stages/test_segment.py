@@ -14,15 +14,10 @@ from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.config import RunConfig
 from omnimanip_cli.environment.protocol import Observation
-from omnimanip_cli.perception.synthetic import SyntheticScene, demo_observation, render_views
+from omnimanip_cli.perception.synthetic import SyntheticScene, render_views
 from omnimanip_cli.stages.base import StageContext, StageFailed
 from omnimanip_cli.stages.segment import STAGE
-
-
-def synthetic_run(root: Path, seed: int = 0) -> RunDir:
-    obs, _, _ = demo_observation(seed)
-    write_observation(root, obs)
-    return RunDir(root)
+from tests.stages.runs import synthetic_run
 
 
 def run_segment(run: RunDir, out: Path, config: RunConfig | None = None) -> None:
