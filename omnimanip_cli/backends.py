@@ -10,7 +10,7 @@ from collections.abc import Callable
 from importlib import metadata
 from typing import Any
 
-from omnimanip_cli.artifacts.errors import BadInputError
+from omnimanip_cli.errors import BadInputError
 
 Factory = Callable[..., Any]
 BACKENDS: dict[str, dict[str, Factory]] = {}

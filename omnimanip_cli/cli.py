@@ -8,8 +8,8 @@ from pathlib import Path
 
 import typer
 
-from omnimanip_cli.artifacts.errors import ArtifactError, BadInputError
 from omnimanip_cli.artifacts.rundir import RunDir
+from omnimanip_cli.errors import ArtifactError, BadInputError
 from omnimanip_cli.stages.registry import STAGE_ORDER
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,

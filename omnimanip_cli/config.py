@@ -12,7 +12,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from omnimanip_cli.artifacts.errors import BadInputError
+from omnimanip_cli.errors import BadInputError
 from omnimanip_cli.perception.config import CanonicalizeConfig, MeshConfig, SegmentConfig
 from omnimanip_cli.reasoning.config import ReasonerConfig
 

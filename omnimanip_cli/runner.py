@@ -17,13 +17,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from omnimanip_cli.artifacts.errors import ArtifactError, BadInputError
 from omnimanip_cli.artifacts.io import sha256_json, write_text_atomic
 from omnimanip_cli.artifacts.lock import RunLock
 from omnimanip_cli.artifacts.models import ManifestArtifact, StageRecord
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.config import RunConfig
-from omnimanip_cli.stages.base import Stage, StageContext, StageFailed
+from omnimanip_cli.errors import ArtifactError, BadInputError, StageFailed
+from omnimanip_cli.stages.base import Stage, StageContext
 from omnimanip_cli.stages.registry import STAGE_ORDER, get_stage
 
 Outcome = Literal["ran", "up_to_date", "failed"]

@@ -11,19 +11,7 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from omnimanip_cli.environment.protocol import CameraFrame, Observation  # noqa: E402
-
-
-def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """T_world_cam in OpenCV axes (z forward, y down) looking from eye to target, world z up."""
-    z = target - eye
-    z = z / np.linalg.norm(z)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x = x / np.linalg.norm(x)
-    y = np.cross(z, x)
-    T = np.eye(4)
-    T[:3, :3] = np.stack([x, y, z], axis=1)
-    T[:3, 3] = eye
-    return T
+from omnimanip_cli.geometry.camera import look_at  # noqa: E402
 
 
 def synthetic_frame(name: str = "front", width: int = 64, height: int = 48) -> CameraFrame:

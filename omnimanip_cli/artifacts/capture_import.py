@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 
-from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import read_image, read_json
 from omnimanip_cli.artifacts.observation import (
     load_depth_file,
@@ -15,6 +14,7 @@ from omnimanip_cli.artifacts.observation import (
     write_observation,
 )
 from omnimanip_cli.environment.protocol import CameraFrame, Observation
+from omnimanip_cli.errors import BadInputError
 
 
 def read_camera_file(path: Path) -> tuple[np.ndarray, np.ndarray, int, int]:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from omnimanip_cli.artifacts.errors import BadInputError
+from omnimanip_cli.errors import BadInputError
 
 
 def _fsync_dir(directory: Path) -> None:

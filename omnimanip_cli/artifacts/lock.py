@@ -6,7 +6,7 @@ import os
 from pathlib import Path
 from types import TracebackType
 
-from omnimanip_cli.artifacts.errors import LockedError
+from omnimanip_cli.errors import LockedError
 
 
 def _pid_alive(pid: int) -> bool:

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import check_array, read_image, read_npz, write_npz_atomic, write_png_atomic
 from omnimanip_cli.artifacts.models import CameraArtifact, TaskArtifact
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.environment.protocol import CameraFrame, Observation
+from omnimanip_cli.errors import BadInputError
 
 MAX_PLAUSIBLE_MEDIAN_DEPTH_M = 20.0
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import sha256_file
 from omnimanip_cli.artifacts.models import ManifestArtifact
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
+from omnimanip_cli.errors import BadInputError
 
 IGNORED_PREFIXES = (".",)  # temp files, staging folders, the lock
 

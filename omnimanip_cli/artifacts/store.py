@@ -7,9 +7,9 @@ from typing import TypeVar
 
 from pydantic import ValidationError
 
-from omnimanip_cli.artifacts.errors import BadInputError, UnknownVersionError
 from omnimanip_cli.artifacts.io import read_json, write_json_atomic
 from omnimanip_cli.artifacts.models import ARTIFACT_MODELS, CONTRACT_VERSION, Artifact
+from omnimanip_cli.errors import BadInputError, UnknownVersionError
 
 A = TypeVar("A", bound=Artifact)
 

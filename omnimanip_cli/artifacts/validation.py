@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import read_json, read_npz, read_ply
 from omnimanip_cli.artifacts.observation import read_observation
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import model_for, parse_artifact
+from omnimanip_cli.errors import BadInputError
 
 
 def validate_run(run: RunDir) -> list[str]:

@@ -46,7 +46,7 @@ def fit_to_cloud(vertices: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 def generate_mesh(frames: Sequence[CameraFrame], masks: dict[str, np.ndarray], points: np.ndarray,
                   params: GeneratorMeshParams) -> ReconstructedMesh:
-    from omnimanip_cli.stages.base import NotBuiltError
+    from omnimanip_cli.errors import NotBuiltError
 
     if not params.weights_path:
         raise NotBuiltError(f"mesh: the triposr backend needs local weights: {DOWNLOAD_HINT}")

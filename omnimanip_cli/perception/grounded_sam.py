@@ -30,7 +30,7 @@ DOWNLOAD_HINT = ("download GroundingDINO (e.g. IDEA-Research/grounding-dino-tiny
 
 
 def _require(params: GroundedSamParams) -> tuple[Path, Path]:
-    from omnimanip_cli.stages.base import NotBuiltError
+    from omnimanip_cli.errors import NotBuiltError
 
     for key, value in (("grounding_dino_path", params.grounding_dino_path), ("sam_path", params.sam_path)):
         if not value:

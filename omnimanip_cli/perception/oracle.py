@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import read_json, read_npz, read_ply
 from omnimanip_cli.environment.protocol import CameraFrame
+from omnimanip_cli.errors import BadInputError
 from omnimanip_cli.perception.canonical import CanonicalFrame, Symmetry
 from omnimanip_cli.perception.config import GeometricSegmentParams
 from omnimanip_cli.perception.plane import Plane

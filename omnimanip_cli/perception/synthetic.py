@@ -12,6 +12,7 @@ import numpy as np
 import trimesh
 
 from omnimanip_cli.environment.protocol import CameraFrame, Observation
+from omnimanip_cli.geometry.camera import intrinsics, look_at
 
 
 def box(lx: float, ly: float, lz: float) -> trimesh.Trimesh:
@@ -43,25 +44,6 @@ def cup(radius: float = 0.03, height: float = 0.08, wall: float = 0.005, base: f
         bar.apply_translation((radius - 0.002 + reach + t / 2, 0, 0.25 * height))
         parts.append(bar)
     return trimesh.util.concatenate(parts)
-
-
-def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.ndarray:
-    """T_world_cam with OpenCV axes (x right, y down, z forward) looking from ``eye`` at ``target``."""
-    z = np.asarray(target, float) - np.asarray(eye, float)
-    z /= np.linalg.norm(z)
-    x = np.cross(z, up)
-    if np.linalg.norm(x) < 1e-6:
-        x = np.cross(z, np.array([0.0, 1.0, 0.0]))
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, eye
-    return T
-
-
-def intrinsics(width: int, height: int, fovy_deg: float = 50.0) -> np.ndarray:
-    f = (height / 2) / np.tan(np.radians(fovy_deg) / 2)
-    return np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1.0]])
 
 
 def orbit_camera(target: np.ndarray, distance: float, elevation_deg: float, azimuth_deg: float) -> np.ndarray:
@@ -149,7 +131,7 @@ def render_views(scene: SyntheticScene, width: int = 160, height: int = 120,
                  distance: float = 0.6
                  ) -> tuple[list[CameraFrame], dict[str, np.ndarray]]:
     """Frames from cameras on an orbit around the workspace centre, with their label images."""
-    K = intrinsics(width, height)
+    K = intrinsics(width, height, 50.0)
     target = np.array([0.55, 0.0, 0.03])
     frames, labels = [], {}
     for i, (el, az) in enumerate(zip(elevations, azimuths, strict=False)):

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import typer
 
-from omnimanip_cli.artifacts.errors import ArtifactError
 from omnimanip_cli.config import resolve_config
+from omnimanip_cli.errors import ArtifactError
 from omnimanip_cli.reasoning.errors import ReasonerError
 
 reasoner_app = typer.Typer(help="The reasoner (VLM seat): check the configured endpoint.", no_args_is_help=True)

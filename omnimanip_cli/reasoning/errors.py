@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from omnimanip_cli.stages.base import NotBuiltError, StageFailed
+from omnimanip_cli.errors import NotBuiltError, StageFailed
 
 
 class ReasonerError(StageFailed):

@@ -16,13 +16,13 @@ import mujoco
 import numpy as np
 
 from omnimanip_cli.environment.protocol import CameraFrame
+from omnimanip_cli.geometry.camera import intrinsics, opencv_from_mujoco_rotation
+from omnimanip_cli.geometry.transforms import pose
 from omnimanip_cli.sim.errors import SimConfigError
-from omnimanip_cli.sim.transforms import pose
 
 THIRD_PERSON = "third_person"
 WRIST = "wrist"
 MIN_IMAGE_SIDE = 64
-_OPENCV_FROM_MUJOCO = np.diag([1.0, -1.0, -1.0])
 
 
 @dataclass(frozen=True)
@@ -72,15 +72,10 @@ def parse_size(text: str) -> tuple[int, int]:
         raise SimConfigError(f"size: {text!r} is not WIDTHxHEIGHT, e.g. 640x480") from None
 
 
-def intrinsics(fovy_deg: float, width: int, height: int) -> np.ndarray:
-    f = (height / 2.0) / np.tan(np.radians(fovy_deg) / 2.0)
-    return np.array([[f, 0.0, (width - 1) / 2.0], [0.0, f, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
-
-
 def camera_extrinsics(model: mujoco.MjModel, data: mujoco.MjData, camera: str) -> np.ndarray:
     """T_world_cam (OpenCV axes) of a MuJoCo camera in the current state."""
     i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
-    R = data.cam_xmat[i].reshape(3, 3) @ _OPENCV_FROM_MUJOCO
+    R = opencv_from_mujoco_rotation(data.cam_xmat[i])
     return pose(R, data.cam_xpos[i])
 
 
@@ -102,7 +97,7 @@ class CameraRig:
 
     def K(self, camera: str) -> np.ndarray:
         i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
-        return intrinsics(float(self.model.cam_fovy[i]), self.width, self.height)
+        return intrinsics(self.width, self.height, float(self.model.cam_fovy[i]))
 
     def rgb(self, data: mujoco.MjData, camera: str) -> np.ndarray:
         r = self.renderer

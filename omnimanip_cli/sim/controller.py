@@ -10,7 +10,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from omnimanip_cli.sim import robot
+from omnimanip_cli.robot import panda as robot
 
 MAX_JOINT_SPEED = np.array([1.2, 1.2, 1.2, 1.2, 1.8, 1.8, 1.8])  # rad/s, below the Panda's limits
 

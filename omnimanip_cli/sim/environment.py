@@ -18,12 +18,12 @@ import mujoco
 import numpy as np
 
 from omnimanip_cli.environment.protocol import Environment, Observation
-from omnimanip_cli.sim import robot
+from omnimanip_cli.robot import panda as robot
+from omnimanip_cli.robot.ik import TcpIK
 from omnimanip_cli.sim.cameras import THIRD_PERSON, WRIST, CameraRig, CameraSpec, check_image_size
 from omnimanip_cli.sim.controller import JointTracker
 from omnimanip_cli.sim.errors import SimConfigError, SimError
 from omnimanip_cli.sim.ground_truth import GroundTruth, geom_labels
-from omnimanip_cli.sim.ik import TcpIK
 from omnimanip_cli.sim.state import SimState
 from omnimanip_cli.sim.tasks import Task, TaskScene, get_task
 from omnimanip_cli.sim.world import scene_xml

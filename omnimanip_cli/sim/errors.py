@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from omnimanip_cli.environment.protocol import EnvironmentError_
-
 
 class SimError(RuntimeError):
     """Base class for every error the simulator raises on purpose."""
@@ -18,10 +16,6 @@ class UnknownTaskError(SimError, KeyError):
 
     def __str__(self) -> str:  # KeyError would quote the message
         return str(self.args[0]) if self.args else ""
-
-
-class IKError(SimError, EnvironmentError_):
-    """An end-effector target the inverse kinematics could not reach (residuals in the message)."""
 
 
 class SceneMismatchError(SimError):

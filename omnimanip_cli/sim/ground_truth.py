@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 import trimesh
 
-from omnimanip_cli.sim import robot
+from omnimanip_cli.robot import panda as robot
 from omnimanip_cli.sim.state import SimState
 from omnimanip_cli.sim.tasks.base import TaskScene
 

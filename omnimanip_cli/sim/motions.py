@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from omnimanip_cli.geometry.transforms import pose, rot_z, rotation_between
+from omnimanip_cli.robot.errors import IKError
 from omnimanip_cli.sim import scripted
-from omnimanip_cli.sim.errors import IKError
-from omnimanip_cli.sim.transforms import pose, rot_z, rotation_between
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.environment import SimEnvironment

@@ -25,7 +25,7 @@ from typing import Literal
 
 import numpy as np
 
-from omnimanip_cli.sim.transforms import fmt, quat_from_matrix, rot_x, rot_y
+from omnimanip_cli.geometry.transforms import fmt, quat_from_matrix, rot_x, rot_y
 
 Vec = Sequence[float] | np.ndarray
 

@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from omnimanip_cli.sim.errors import IKError
-from omnimanip_cli.sim.robot import PAD_HALF_SIZE
-from omnimanip_cli.sim.transforms import matrix_from_quat, pose, quat_from_matrix, rot_z, slerp
+from omnimanip_cli.geometry.transforms import matrix_from_quat, pose, quat_from_matrix, rot_z, slerp
+from omnimanip_cli.robot.errors import IKError
+from omnimanip_cli.robot.panda import PAD_HALF_SIZE
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.environment import SimEnvironment

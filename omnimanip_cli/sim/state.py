@@ -12,9 +12,9 @@ from functools import cached_property
 import mujoco
 import numpy as np
 
-from omnimanip_cli.sim import robot
+from omnimanip_cli.geometry.transforms import pose, quat_from_matrix
+from omnimanip_cli.robot import panda as robot
 from omnimanip_cli.sim.errors import SimError
-from omnimanip_cli.sim.transforms import pose, quat_from_matrix
 
 
 class SimState:

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from omnimanip_cli.sim import robot
+from omnimanip_cli.geometry.transforms import fmt
+from omnimanip_cli.robot import panda as robot
 from omnimanip_cli.sim.cameras import THIRD_PERSON, CameraSpec
 from omnimanip_cli.sim.tasks.base import TaskScene
-from omnimanip_cli.sim.transforms import fmt
 
 TABLE_TOP_Z = 0.0
 TABLE_HALF = (0.65, 0.8, 0.025)

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from omnimanip_cli.artifacts.rundir import RunDir
-from omnimanip_cli.stages.base import NotBuiltError, Stage, StageContext
+from omnimanip_cli.errors import NotBuiltError
+from omnimanip_cli.stages.base import Stage, StageContext
 from omnimanip_cli.viz.recorder import Recorder
 
 

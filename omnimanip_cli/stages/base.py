@@ -17,16 +17,6 @@ from omnimanip_cli.config import RunConfig
 from omnimanip_cli.viz.recorder import Recorder
 
 
-class StageFailed(Exception):
-    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed."""
-
-    exit_code = 1
-
-
-class NotBuiltError(StageFailed):
-    """A stage or backend whose algorithm is not built; the message names what is missing."""
-
-
 @dataclass
 class StageContext:
     run: RunDir

@@ -14,10 +14,11 @@ from omnimanip_cli.artifacts.models import InstancesArtifact, MeshEntry, MeshesA
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.backends import get_backend, register
+from omnimanip_cli.errors import NotBuiltError, StageFailed
 from omnimanip_cli.perception.canonical import CanonicalFrame, canonical_frame
 from omnimanip_cli.perception.errors import PerceptionError
 from omnimanip_cli.perception.plane import Plane
-from omnimanip_cli.stages.base import NotBuiltError, Stage, StageContext, StageFailed
+from omnimanip_cli.stages.base import Stage, StageContext
 from omnimanip_cli.stages.mesh import plane_of
 from omnimanip_cli.viz.recorder import Recorder
 

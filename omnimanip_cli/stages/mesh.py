@@ -19,13 +19,14 @@ from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.backends import get_backend, register
 from omnimanip_cli.environment.protocol import CameraFrame
+from omnimanip_cli.errors import StageFailed
 from omnimanip_cli.perception.errors import PerceptionError
 from omnimanip_cli.perception.naming import object_names
 from omnimanip_cli.perception.plane import Plane
 from omnimanip_cli.perception.pointcloud import camera_cloud
 from omnimanip_cli.perception.reconstruction import ReconstructedMesh, reconstruct
 from omnimanip_cli.reasoning.visual.marks import mark_color
-from omnimanip_cli.stages.base import Stage, StageContext, StageFailed
+from omnimanip_cli.stages.base import Stage, StageContext
 from omnimanip_cli.viz.recorder import Recorder
 
 

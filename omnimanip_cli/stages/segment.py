@@ -18,12 +18,13 @@ from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.backends import get_backend, register
 from omnimanip_cli.environment.protocol import Observation
+from omnimanip_cli.errors import StageFailed
 from omnimanip_cli.perception.errors import PerceptionError
 from omnimanip_cli.perception.masks import bbox_xyxy
 from omnimanip_cli.perception.segmentation import SceneSegmentation, segment_scene
 from omnimanip_cli.reasoning.decompose import plan_task
 from omnimanip_cli.reasoning.visual.marks import draw_set_of_marks, mark_color
-from omnimanip_cli.stages.base import Stage, StageContext, StageFailed
+from omnimanip_cli.stages.base import Stage, StageContext
 from omnimanip_cli.viz.recorder import Recorder
 
 

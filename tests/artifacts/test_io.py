@@ -3,7 +3,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import (
     read_image,
     read_json,
@@ -15,6 +14,7 @@ from omnimanip_cli.artifacts.io import (
     write_ply_atomic,
     write_png_atomic,
 )
+from omnimanip_cli.errors import BadInputError
 
 
 def test_json_roundtrip_and_no_temp_left(tmp_path: Path) -> None:

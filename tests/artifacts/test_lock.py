@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from omnimanip_cli.artifacts.errors import LockedError
 from omnimanip_cli.artifacts.lock import RunLock
+from omnimanip_cli.errors import LockedError
 
 
 def test_second_holder_is_refused_with_pid(tmp_path: Path) -> None:

@@ -3,9 +3,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.observation import read_observation, write_observation
 from omnimanip_cli.environment.protocol import Observation
+from omnimanip_cli.errors import BadInputError
 
 
 def test_write_then_read(run_dir: Path, observation: Observation) -> None:

@@ -2,10 +2,10 @@ from pathlib import Path
 
 import pytest
 
-from omnimanip_cli.artifacts.errors import BadInputError, UnknownVersionError
 from omnimanip_cli.artifacts.io import write_json_atomic
 from omnimanip_cli.artifacts.models import CameraArtifact, TaskArtifact
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
+from omnimanip_cli.errors import BadInputError, UnknownVersionError
 
 
 def test_roundtrip(tmp_path: Path) -> None:

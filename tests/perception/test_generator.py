@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from omnimanip_cli.errors import NotBuiltError
 from omnimanip_cli.perception.config import GeneratorMeshParams
 from omnimanip_cli.perception.generator import crop_instance, fit_to_cloud, generate_mesh
-from omnimanip_cli.stages.base import NotBuiltError
 
 
 def test_without_weights_it_says_what_to_download(views, tmp_path):

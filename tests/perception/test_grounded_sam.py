@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from omnimanip_cli.errors import NotBuiltError
 from omnimanip_cli.perception.config import GeometricSegmentParams, GroundedSamParams
 from omnimanip_cli.perception.grounded_sam import dedupe, grounded_sam_segmentation, lift_masks, prompt_text
-from omnimanip_cli.stages.base import NotBuiltError
 
 
 def test_without_weights_it_names_the_config_keys(views):

@@ -13,10 +13,10 @@ import pytest
 pytest.importorskip("transformers")
 torch = pytest.importorskip("torch")
 
+from omnimanip_cli.errors import NotBuiltError  # noqa: E402
 from omnimanip_cli.perception import grounded_sam as gs  # noqa: E402
 from omnimanip_cli.perception.config import GeometricSegmentParams, GroundedSamParams  # noqa: E402
 from omnimanip_cli.perception.errors import NothingOnPlaneError  # noqa: E402
-from omnimanip_cli.stages.base import NotBuiltError  # noqa: E402
 
 VOCAB = ["[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", ".", "cup", "block", "can", "object"]
 QUERIES = 8

@@ -3,8 +3,8 @@ import json
 import numpy as np
 import pytest
 
-from omnimanip_cli.artifacts.errors import BadInputError
 from omnimanip_cli.artifacts.io import write_npz_atomic, write_ply_atomic
+from omnimanip_cli.errors import BadInputError
 from omnimanip_cli.perception.config import GeometricSegmentParams
 from omnimanip_cli.perception.oracle import (
     match_labels,

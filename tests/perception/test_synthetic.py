@@ -1,6 +1,7 @@
 import numpy as np
 
-from omnimanip_cli.perception.synthetic import demo_observation, look_at
+from omnimanip_cli.geometry.camera import look_at
+from omnimanip_cli.perception.synthetic import demo_observation
 
 
 def test_look_at_uses_opencv_axes():

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import pytest
 
+from omnimanip_cli.errors import StageFailed
 from omnimanip_cli.reasoning.config import ReasonerConfig
 from omnimanip_cli.reasoning.decompose import plan_task
 from omnimanip_cli.reasoning.errors import NotBuiltReasonerError, ObjectNotFound, UnknownInstruction
 from omnimanip_cli.reasoning.factory import make_reasoner
 from omnimanip_cli.reasoning.types import CheckConstraintRequest, StageRef
-from omnimanip_cli.stages.base import StageFailed
 from tests.reasoning.scenes import distractor, instance, measured, scene, task_scenes
 
 TASKS = task_scenes()

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from omnimanip_cli.sim.cameras import CameraSpec, check_image_size, intrinsics, parse_size
+from omnimanip_cli.geometry.camera import intrinsics
+from omnimanip_cli.sim.cameras import CameraSpec, check_image_size, parse_size
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.errors import SimConfigError
 from omnimanip_cli.sim.objects import Body, SceneObject
@@ -82,7 +83,7 @@ def test_far_plane_pixels_have_no_reading() -> None:
 
 
 def test_intrinsics_from_fovy() -> None:
-    K = intrinsics(90.0, 200, 100)
+    K = intrinsics(200, 100, 90.0)
     np.testing.assert_allclose(K, [[50, 0, 99.5], [0, 50, 49.5], [0, 0, 1]])
 
 

@@ -3,9 +3,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from omnimanip_cli.geometry.transforms import pose, rot_x, rot_y, rotation_between, slerp
+from omnimanip_cli.robot.errors import IKError
 from omnimanip_cli.sim import motions, scripted
-from omnimanip_cli.sim.errors import IKError
-from omnimanip_cli.sim.transforms import pose, rot_x, rot_y, rotation_between, slerp
 
 
 def test_down_pose_axes() -> None:

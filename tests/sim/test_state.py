@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from omnimanip_cli.geometry.transforms import pose
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.errors import SimError
-from omnimanip_cli.sim.transforms import pose
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,8 @@ from omnimanip_cli.artifacts.models import MeshesArtifact, PosesArtifact
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.config import RunConfig
-from omnimanip_cli.stages.base import NotBuiltError, StageContext
+from omnimanip_cli.errors import NotBuiltError
+from omnimanip_cli.stages.base import StageContext
 from omnimanip_cli.stages.canonicalize import STAGE as CANON
 from omnimanip_cli.stages.mesh import STAGE as MESH
 from tests.stages.runs import copy_run, segmented_run

@@ -13,7 +13,8 @@ from omnimanip_cli.artifacts.models import InstancesArtifact, MeshesArtifact
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.config import RunConfig
-from omnimanip_cli.stages.base import NotBuiltError, StageContext, StageFailed
+from omnimanip_cli.errors import NotBuiltError, StageFailed
+from omnimanip_cli.stages.base import StageContext
 from omnimanip_cli.stages.mesh import STAGE as MESH
 from tests.stages.runs import copy_run, segmented_run
 

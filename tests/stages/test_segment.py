@@ -14,8 +14,9 @@ from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.config import RunConfig
 from omnimanip_cli.environment.protocol import Observation
+from omnimanip_cli.errors import StageFailed
 from omnimanip_cli.perception.synthetic import SyntheticScene, render_views
-from omnimanip_cli.stages.base import StageContext, StageFailed
+from omnimanip_cli.stages.base import StageContext
 from omnimanip_cli.stages.segment import STAGE
 from tests.stages.runs import synthetic_run
 
@@ -50,7 +51,7 @@ def test_nothing_on_the_table_fails_the_stage(tmp_path: Path) -> None:
 
 
 def test_oracle_without_sim_ground_truth_is_bad_input(tmp_path: Path) -> None:
-    from omnimanip_cli.artifacts.errors import BadInputError
+    from omnimanip_cli.errors import BadInputError
 
     run = synthetic_run(tmp_path / "run")
     config = RunConfig.model_validate({"segment": {"backend": "oracle"}})

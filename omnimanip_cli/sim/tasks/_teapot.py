@@ -29,8 +29,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from omnimanip_cli.geometry.transforms import quat_from_matrix, rot_y
 from omnimanip_cli.sim.objects import Body, Vec, add_loop_handle, quat_z
-from omnimanip_cli.sim.transforms import quat_from_matrix, rot_y
 
 N_WALLS = 16
 SPOUT_ANGLE = np.radians(35.0)  # rise of the spout above horizontal

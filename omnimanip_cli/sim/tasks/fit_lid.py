@@ -18,12 +18,12 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from omnimanip_cli.geometry.transforms import tilt_from_vertical
 from omnimanip_cli.sim import motions, scripted
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, SceneObject, quat_z
 from omnimanip_cli.sim.tasks._teapot import loose_lid, teapot, teapot_dims, teapot_extents, teapot_footprint
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
-from omnimanip_cli.sim.transforms import tilt_from_vertical
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.environment import SimEnvironment

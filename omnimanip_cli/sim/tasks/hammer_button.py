@@ -22,13 +22,13 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from omnimanip_cli.geometry.transforms import pose, rot_z
+from omnimanip_cli.robot.errors import IKError
 from omnimanip_cli.sim import motions, scripted
-from omnimanip_cli.sim.errors import IKError
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, quat_z
 from omnimanip_cli.sim.tasks._button import build_button, press_depth
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
-from omnimanip_cli.sim.transforms import pose, rot_z
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.environment import SimEnvironment

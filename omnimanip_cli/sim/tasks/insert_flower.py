@@ -19,11 +19,11 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from omnimanip_cli.geometry.transforms import quat_from_matrix, rot_y
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, add_open_cylinder, point_in_open_cylinder, quat_z
 from omnimanip_cli.sim.tasks import _insertion
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
-from omnimanip_cli.sim.transforms import quat_from_matrix, rot_y
 
 if TYPE_CHECKING:
     from omnimanip_cli.sim.environment import SimEnvironment

@@ -19,11 +19,11 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from omnimanip_cli.robot.errors import IKError
+from omnimanip_cli.robot.panda import JOINT_LIMITS
 from omnimanip_cli.sim import scripted
-from omnimanip_cli.sim.errors import IKError
 from omnimanip_cli.sim.layout import Layout, sample_scale
 from omnimanip_cli.sim.objects import COLORS, Body, SceneObject, quat_z
-from omnimanip_cli.sim.robot import JOINT_LIMITS
 from omnimanip_cli.sim.tasks.base import Task, TaskScene, add_distractors, register_task
 
 if TYPE_CHECKING:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from omnimanip_cli.geometry.transforms import pose, rot_y, rot_z
+from omnimanip_cli.robot.errors import IKError
 from omnimanip_cli.sim.environment import SimEnvironment
-from omnimanip_cli.sim.errors import IKError
-from omnimanip_cli.sim.transforms import pose, rot_y, rot_z
 
 
 def hold_upright_stick(env: SimEnvironment, grasp: np.ndarray, radius: float) -> None:

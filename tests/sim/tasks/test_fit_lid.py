@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from omnimanip_cli.geometry.transforms import pose, rot_x
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.tasks import get_task
-from omnimanip_cli.sim.transforms import pose, rot_x
 
 PENETRATION = 0.0005  # written states sink this far into the rim, so forward() reports the contact
 

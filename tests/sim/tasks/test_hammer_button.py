@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
+from omnimanip_cli.geometry.transforms import pose, rot_z
 from omnimanip_cli.sim import scripted
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.tasks import get_task
 from omnimanip_cli.sim.tasks.hammer_button import PRESS_JOINT, handle_side
-from omnimanip_cli.sim.transforms import pose, rot_z
 
 SEED = 2
 

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from omnimanip_cli.geometry.transforms import pose, rot_x, rot_y
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.tasks import get_task
-from omnimanip_cli.sim.transforms import pose, rot_x, rot_y
 from tests.sim.tasks.holding import hold_upright_stick
 
 SEED = 4

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from omnimanip_cli.geometry.transforms import pose
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.tasks import get_task
-from omnimanip_cli.sim.transforms import pose
 
 ORACLE_SEED = 9  # a scene with 13 balls: the quickest pour
 

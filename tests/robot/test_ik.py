@@ -2,10 +2,11 @@ import numpy as np
 import pytest
 
 from omnimanip_cli.environment.protocol import EnvironmentError_
-from omnimanip_cli.sim import robot, scripted
-from omnimanip_cli.sim.errors import IKError
-from omnimanip_cli.sim.ik import TcpIK
-from omnimanip_cli.sim.transforms import rotation_angle
+from omnimanip_cli.geometry.transforms import rotation_angle
+from omnimanip_cli.robot import panda as robot
+from omnimanip_cli.robot.errors import IKError
+from omnimanip_cli.robot.ik import TcpIK
+from omnimanip_cli.sim import scripted
 
 
 def test_reachable_targets_are_solved_within_limits() -> None:

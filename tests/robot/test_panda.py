@@ -1,7 +1,7 @@
 import mujoco
 import numpy as np
 
-from omnimanip_cli.sim import robot
+from omnimanip_cli.robot import panda as robot
 
 
 def _dh_product(q: np.ndarray) -> np.ndarray:

@@ -1,4 +1,8 @@
-"""Errors of the artifact layer. Each names the file and, where it applies, the field at fault."""
+"""The shared error types, imported by every layer (it imports nothing of the package).
+
+Exit codes: bad input = 2 (the message names the file and field), a stage that ran and failed = 1,
+not built = 1 (the message names what is missing).
+"""
 
 from __future__ import annotations
 
@@ -34,3 +38,13 @@ class LockedError(ArtifactError):
     def __init__(self, path: Path, pid: int) -> None:
         self.pid = pid
         super().__init__(path, f"run directory is locked by another process (pid {pid}); wait for it or stop it")
+
+
+class StageFailed(Exception):
+    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed."""
+
+    exit_code = 1
+
+
+class NotBuiltError(StageFailed):
+    """A stage or backend whose algorithm is not built; the message names what is missing."""

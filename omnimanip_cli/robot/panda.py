@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from omnimanip_cli.sim.transforms import fmt
+from omnimanip_cli.geometry.transforms import fmt
 
 PREFIX = "panda"
 

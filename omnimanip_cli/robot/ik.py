@@ -12,9 +12,9 @@ import mink
 import mujoco
 import numpy as np
 
-from omnimanip_cli.sim import robot
-from omnimanip_cli.sim.errors import IKError
-from omnimanip_cli.sim.transforms import rotation_angle
+from omnimanip_cli.geometry.transforms import rotation_angle
+from omnimanip_cli.robot import panda as robot
+from omnimanip_cli.robot.errors import IKError
 
 POSITION_TOLERANCE = 1e-3  # m
 ORIENTATION_TOLERANCE = np.radians(1.0)
