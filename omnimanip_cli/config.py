@@ -7,13 +7,15 @@ Each stage's params hash is computed from the sections that stage declares (its 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from omnimanip_cli.environment.config import ExecuteConfig
 from omnimanip_cli.errors import BadInputError
 from omnimanip_cli.perception.config import CanonicalizeConfig, MeshConfig, SegmentConfig
+from omnimanip_cli.planning.config import SolveConfig
 from omnimanip_cli.reasoning.config import ReasonerConfig
 
 
@@ -22,25 +24,22 @@ class _Section(BaseModel):
 
 
 class PrimitivesConfig(_Section):
-    backend: str = Field("reasoner", description="reasoner: ask the configured reasoner")
+    backend: str = Field("reasoner", description="reasoner: ask the configured reasoner (reasoner.backend)")
     grid_size: int = Field(8, ge=2, description="cells per side of the labelled Cartesian grid")
+    direction_sampling: Literal["principal_axes", "uniform"] = Field(
+        "principal_axes", description="candidate directions: the six signed canonical axes, or N drawn evenly on "
+        "the sphere (the paper's Table 3 ablation)")
+    uniform_directions: int = Field(14, ge=2, description="N of uniform sampling")
 
 
 class RRCConfig(_Section):
-    checker: str = Field("geometric", description="geometric | reasoner")
+    backend: str = Field("geometric", description="the checker: geometric (embedded) | vlm (reasoner's "
+                         "check_constraint on the renders)")
+    enabled: bool = Field(True, description="false: take the top candidate unchecked (open-loop planning)")
+    max_initial: int = Field(6, ge=1, description="maxSteps N: candidates checked in the initial phase")
+    max_refine: int = Field(6, ge=1, description="maxSteps M: resampled candidates checked after a refine")
     refine_samples: int = Field(6, ge=1, description="directions resampled in a cone on 'refine'")
-    cone_deg: float = Field(20.0, gt=0, le=90)
-
-
-class SolveConfig(_Section):
-    grasp: str = Field("antipodal", description="antipodal | oracle")
-    collision_margin: float = Field(0.02, ge=0)
-
-
-class ExecuteConfig(_Section):
-    backend: str = Field("sim", description="sim")
-    closed_loop: bool = True
-    max_replans: int = Field(3, ge=0)
+    cone_deg: float = Field(20.0, gt=0, le=90, description="half-angle of the resampling cone")
 
 
 class VizConfig(_Section):

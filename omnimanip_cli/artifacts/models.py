@@ -46,6 +46,15 @@ Color = Annotated[list[float], Field(min_length=3, max_length=3), AfterValidator
 Mat3 = Annotated[list[list[float]], AfterValidator(_mat(3, 3))]
 Mat4 = Annotated[list[list[float]], AfterValidator(_mat(4, 4))]
 
+# What a stage does; solve and execute switch on it. Actions with the gripper as the active object:
+# grasp, press, push, pull, rotate; with a held object: lift, place, fit, insert, pour, hammer.
+Action = Literal["grasp", "lift", "place", "fit", "insert", "pour", "press", "hammer", "push", "pull", "rotate"]
+ACTIONS: tuple[str, ...] = Action.__args__  # type: ignore[attr-defined]
+
+# Kinds of interaction point candidates computed on a canonical mesh (perception of primitives).
+PointKind = Literal["centroid", "opening_center", "rim", "bottom_center", "top_center", "axis_end", "tip",
+                    "handle", "button_top", "front_face", "part"]
+
 
 class Artifact(BaseModel):
     """Base of every JSON artifact: a schema name and a major version."""
@@ -152,7 +161,7 @@ class PlanStage(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     index: int = Field(ge=0)
-    action: str = Field(min_length=1)
+    action: Action
     active: str | None = Field(description="label of the active object; null = the gripper itself")
     passive: str | None = Field(description="label of the passive object; null when there is none")
     part: str | None = Field(None, description="named part the stage acts on (handle, lid, knob...); "
@@ -226,15 +235,24 @@ class PosesArtifact(Artifact):
 
 
 class InteractionPoint(BaseModel):
+    """A candidate interaction point of one object, in its canonical frame (and the world, as perceived)."""
+
     model_config = ConfigDict(extra="forbid")
-    id: str
-    object: str = Field(description="label of the object the point belongs to")
+    id: str = Field(description="unique id, '<object>/<kind>' (numbered when repeated), referenced by constraints")
+    object: str = Field(description="label of the object the point belongs to (as in task_plan.json)")
+    instance_id: int = Field(ge=1)
+    kind: PointKind
     p_canon: Vec3
     p_world: Vec3
-    visible: bool = Field(description="visible and tangible (image grounded) or invisible (canonical views)")
+    visible: bool = Field(description="visible and tangible in some camera (image grounded) or invisible "
+                          "(reasoned on canonical renders)")
+    visible_in: list[str] = Field(default_factory=list, description="cameras that see the point (projection "
+                                  "plus depth test)")
+    why: str = Field("", description="the geometric evidence behind the point (which end, why)")
     caption: str = ""
-    score: float = 1.0
-    source: str = Field("", description="grid label or view that grounded it")
+    score: float = Field(0.0, description="relevance to the stage it was chosen for, 0..1 (0: not chosen)")
+    source: str = Field("", description="how it was grounded: geometry, rules, a grid cell and view")
+    flagged: str | None = Field(None, description="why this point is unreliable (ambiguous ends, off the object)")
 
 
 class PointsArtifact(Artifact):
@@ -247,13 +265,17 @@ class PointsArtifact(Artifact):
 
 
 class InteractionDirection(BaseModel):
+    """A candidate interaction direction of one object: a signed canonical axis (or a sampled one)."""
+
     model_config = ConfigDict(extra="forbid")
-    id: str
+    id: str = Field(description="'<object>/<axis>' e.g. 'teapot/+z', or '<object>/u<k>' for uniform samples")
     object: str
+    instance_id: int = Field(ge=1)
     v_canon: Unit3
     v_world: Unit3
     caption: str = ""
     score: float = Field(0.0, description="relevance of the caption to the task, 0..1")
+    source: Literal["principal_axes", "uniform", "refine"] = "principal_axes"
 
 
 class DirectionsArtifact(Artifact):
@@ -262,36 +284,80 @@ class DirectionsArtifact(Artifact):
     name: ClassVar[str] = "directions"
     schema_name: Literal["omnimanip/directions"] = Field("omnimanip/directions", alias="schema")
     version: Literal[1] = 1
+    sampling: Literal["principal_axes", "uniform"] = "principal_axes"
     directions: list[InteractionDirection]
 
 
 class Primitive(BaseModel):
-    """O = {p, v} in the object's canonical frame; object None = the gripper."""
+    """O = {p, v} in the object's canonical frame; object None = the gripper (p = its TCP, v = its approach
+    axis, both in the TCP frame). ``point`` and ``direction`` name entries of points.json and
+    directions.json (null for the gripper's own, or a direction resampled by RRC)."""
 
     model_config = ConfigDict(extra="forbid")
     object: str | None
-    point: Vec3
-    direction: Unit3
+    point: str | None = Field(None, description="id in points.json")
+    direction: str | None = Field(None, description="id in directions.json")
+    p: Vec3 = Field(description="the point in the object's canonical frame (TCP frame for the gripper)")
+    v: Unit3 = Field(description="the direction in the object's canonical frame (TCP frame for the gripper)")
+
+
+class DistanceTerm(BaseModel):
+    """|p_active - p_passive| (or the signed offset along ``along``) should be ``target`` within ``tolerance``."""
+
+    model_config = ConfigDict(extra="forbid")
+    target: float = Field(ge=0, description="m")
+    tolerance: float = Field(gt=0, description="m")
+    along: Literal["distance", "passive_direction"] = Field(
+        "distance", description="distance: Euclidean; passive_direction: the active point sits ``target`` "
+        "along the passive direction from the passive point (above an opening, in front of a handle)")
+
+
+class AngleTerm(BaseModel):
+    """The angle between v_active and v_passive (world) should be ``target_deg`` within ``tolerance_deg``."""
+
+    model_config = ConfigDict(extra="forbid")
+    target_deg: float = Field(ge=0, le=180)
+    tolerance_deg: float = Field(gt=0, le=180)
+
+
+class MotionTerm(BaseModel):
+    """An articulated stage's motion: along a line, or about an axis (a hinge or a turn), in the world."""
+
+    model_config = ConfigDict(extra="forbid")
+    type: Literal["line", "hinge", "turn"]
+    origin: Vec3 = Field(description="a point on the line or the axis, world")
+    axis: Unit3 = Field(description="line direction (positive = the motion's sense) or rotation axis (right hand)")
+    travel: float = Field(description="m along a line, degrees about an axis; sign = sense")
+    estimated_from: str = Field("", description="the perceived geometry the motion was estimated from")
+
+
+ConstraintKind = Literal["grasp", "point_to_point", "axis_alignment", "line_motion", "hinge_arc", "axis_turn",
+                         "release"]
 
 
 class Constraint(BaseModel):
-    """C = {O_active, O_passive, d, theta}."""
+    """C = {O_active, O_passive, d, theta} of one stage, with its kind and optional terms."""
 
     model_config = ConfigDict(extra="forbid")
     id: str
     stage_index: int = Field(ge=0)
+    kind: ConstraintKind
     active: Primitive
     passive: Primitive
-    distance: float = Field(ge=0, description="target distance between the interaction points, m")
-    angle_deg: float = Field(ge=0, le=180, description="target angle between the interaction directions")
+    distance: DistanceTerm | None = None
+    angle: AngleTerm | None = None
+    motion: MotionTerm | None = None
     score: float = 0.0
+    provenance: str = Field("", description="how it was made: the template, the reasoner, an RRC resample")
 
 
 class StageConstraints(BaseModel):
     model_config = ConfigDict(extra="forbid")
     stage_index: int = Field(ge=0)
-    action: str
-    candidates: list[Constraint] = Field(description="ordered list K_i, best first")
+    action: Action
+    active: str | None
+    passive: str | None
+    candidates: list[Constraint] = Field(min_length=1, description="ordered list K_i, best first")
 
 
 class ConstraintsArtifact(Artifact):
@@ -300,6 +366,7 @@ class ConstraintsArtifact(Artifact):
     name: ClassVar[str] = "constraints"
     schema_name: Literal["omnimanip/constraints"] = Field("omnimanip/constraints", alias="schema")
     version: Literal[1] = 1
+    reasoner: str
     stages: list[StageConstraints]
 
 
@@ -311,17 +378,23 @@ class RRCIteration(BaseModel):
     k: int = Field(ge=1)
     phase: Literal["initial", "refine"]
     candidate: Constraint
-    render: str | None = Field(None, description="rendered outcome image, relative path")
+    renders: list[str] = Field(default_factory=list, description="rendered outcome images, relative paths")
     verdict: Literal["success", "failure", "refine"]
     reason: str
+    seconds: float = Field(0.0, ge=0)
+    measured: dict[str, float] = Field(default_factory=dict, description="what the checker measured "
+                                       "(distance error, angle error, penetration, reach)")
 
 
 class RRCStage(BaseModel):
     model_config = ConfigDict(extra="forbid")
     stage_index: int = Field(ge=0)
+    action: Action
     iterations: list[RRCIteration]
     accepted: Constraint | None
+    T_world_active: Mat4 | None = Field(None, description="the accepted outcome pose of the active object")
     failed: bool
+    reason: str = ""
 
 
 class RRCArtifact(Artifact):
@@ -331,6 +404,7 @@ class RRCArtifact(Artifact):
     schema_name: Literal["omnimanip/rrc"] = Field("omnimanip/rrc", alias="schema")
     version: Literal[1] = 1
     checker: str
+    enabled: bool = Field(True, description="false: open-loop planning, the top candidate taken unchecked")
     stages: list[RRCStage]
 
 
@@ -338,32 +412,63 @@ class RRCArtifact(Artifact):
 
 
 class Grasp(BaseModel):
+    """A grasp of one object: the TCP pose in the world and the object in the TCP frame."""
+
     model_config = ConfigDict(extra="forbid")
     object: str
-    T_world_ee: Mat4
-    width: float = Field(ge=0)
+    instance_id: int = Field(ge=1)
+    T_world_tcp: Mat4
+    T_tcp_object: Mat4 = Field(description="the object's canonical frame in the TCP frame while held")
+    width: float = Field(ge=0, description="gripper opening across the grasp, m")
+    approach: Unit3 = Field(description="approach direction (TCP z) in the world")
     score: float
+    point: str | None = Field(None, description="the interaction point (points.json id) the grasp serves")
+
+
+class Violation(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    distance_cm: float | None = None
+    angle_deg: float | None = None
 
 
 class PlanStep(BaseModel):
+    """One stage's solution: what the TCP does and with which object in hand."""
+
     model_config = ConfigDict(extra="forbid")
     stage_index: int = Field(ge=0)
-    action: str
-    grasp: Grasp | None = None
-    pre_target: Mat4 | None = None
-    target: Mat4
-    gripper: Literal["open", "close", "keep"]
+    action: Action
     constraint_id: str | None = None
+    grasp: Grasp | None = Field(None, description="the grasp this stage makes or keeps")
+    T_tcp_object: Mat4 | None = Field(None, description="the held object in the TCP frame (a tracked object "
+                                      "pose re-targets the TCP through it); null when nothing is held")
+    held_object: str | None = None
+    target: Mat4 = Field(description="the stage's final TCP pose, world")
+    T_world_object_target: Mat4 | None = Field(None, description="the held object's pose at the target")
+    gripper: Literal["open", "close", "keep"]
+    waypoints: list[int] = Field(description="[first, last] waypoint indices of the stage in trajectory.npz")
     losses: dict[str, float] = Field(default_factory=dict)
+    violation: Violation = Field(default_factory=Violation)
+    optimizer: str = ""
+    iterations: int = Field(0, ge=0)
+    seconds: float = Field(0.0, ge=0)
+
+
+class PlanFailure(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    stage_index: int = Field(ge=0)
+    reason: str
 
 
 class PlanArtifact(Artifact):
-    """solve/plan.json; the joint-space or Cartesian trajectory is in trajectory.npz."""
+    """solve/plan.json; the waypoints (times, TCP poses, gripper) are in trajectory.npz."""
 
     name: ClassVar[str] = "plan"
     schema_name: Literal["omnimanip/plan"] = Field("omnimanip/plan", alias="schema")
     version: Literal[1] = 1
+    optimizer: str
     stages: list[PlanStep]
+    failure: PlanFailure | None = None
+    seconds: float = Field(0.0, ge=0)
 
 
 # ---------------------------------------------------------------- execute
@@ -372,8 +477,10 @@ class PlanArtifact(Artifact):
 class StageOutcome(BaseModel):
     model_config = ConfigDict(extra="forbid")
     stage_index: int = Field(ge=0)
+    action: Action
     outcome: Literal["success", "failure", "skipped"]
-    replans: int = Field(ge=0)
+    replans: int = Field(0, ge=0)
+    resolves: int = Field(0, ge=0, description="target re-solves after a tracked pose moved")
     tracking_error_mm: float | None = None
     duration_s: float = Field(ge=0)
     message: str = ""
@@ -385,11 +492,18 @@ class ExecutionArtifact(Artifact):
     name: ClassVar[str] = "execution"
     schema_name: Literal["omnimanip/execution"] = Field("omnimanip/execution", alias="schema")
     version: Literal[1] = 1
-    success: bool
+    backend: str
+    closed_loop: bool
+    success: bool | None = Field(description="null when nobody judged (judged_by 'none')")
+    judged_by: Literal["simulator", "environment", "none"]
     stages: list[StageOutcome]
     replans: int = Field(ge=0)
+    resolves: int = Field(0, ge=0)
     tracking_error_mm: float | None = None
+    tracking_hz: float | None = None
     sim_seconds: float | None = None
+    seconds: float = Field(0.0, ge=0)
+    message: str = ""
 
 
 # ---------------------------------------------------------------- manifest

@@ -3,6 +3,12 @@
 The pipeline talks only to this interface; the MuJoCo world in ``omnimanip_cli.sim`` is one
 implementation, a real robot adapter is another. Poses are 4x4 homogeneous matrices in the world
 frame (metres); cameras use OpenCV axes (x right, y down, z forward).
+
+The TCP (tool centre point) is the point midway between the two finger pads' centres. Its frame: z is
+the approach direction (out of the palm, towards the fingertips), y the direction the fingers close
+along (the line joining the pads), x = y cross z. The gripper command and state are the opening as a
+fraction of the full stroke: 0 = closed (pads touching, or squeezing whatever is between them with the
+hand's force limit), 1 = fully open (the Panda's 8 cm). ``command`` returns at once; ``step`` moves.
 """
 
 from __future__ import annotations
@@ -80,3 +86,7 @@ class Environment(abc.ABC):
     @abc.abstractmethod
     def gripper_state(self) -> float:
         """Current gripper opening, 0 closed .. 1 open."""
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Release whatever the environment holds (renderers, connections); safe to call twice."""

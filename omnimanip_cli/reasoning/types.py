@@ -14,6 +14,8 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from omnimanip_cli.artifacts.models import Action
+
 Question = Literal["decompose", "ground_points", "caption_directions", "check_constraint"]
 
 
@@ -59,7 +61,7 @@ class StageRef(_Strict):
     """The stage a question is about: S_i = {action, active, passive}."""
 
     index: int = 0
-    action: str
+    action: Action
     active: str | None
     passive: str | None
     part: str | None = None
@@ -128,7 +130,9 @@ class ChosenObject(_Strict):
 
 
 class AnswerStage(_Strict):
-    action: str = Field(description="one verb: grasp, pour, insert, place, lift, pull, push, rotate, press, ...")
+    action: Action = Field(description="what the stage does: grasp (close the gripper on the passive object), "
+                           "lift, place, fit, insert, pour, hammer (with the held active object), press, push, "
+                           "pull, rotate (with the gripper)")
     active: str | None = Field(description="label of the object that moves; null = the robot's gripper")
     passive: str | None = Field(description="label of the object acted upon; null when there is none")
     part: str | None = Field(description="part of the passive object acted on (handle, lid, ...), or null")
@@ -153,8 +157,6 @@ class DecomposeAnswer(ReasonerAnswer):
         if len({o.mark for o in self.objects}) != len(self.objects):
             raise ValueError("each mark may be chosen once")
         for i, s in enumerate(self.stages):
-            if not s.action.strip():
-                raise ValueError(f"stage {i} has an empty action")
             if s.active is None and s.passive is None:
                 raise ValueError(f"stage {i} ({s.action}) names no object: give its passive object")
             for role in ("active", "passive"):

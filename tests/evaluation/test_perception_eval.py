@@ -59,13 +59,13 @@ MATCH = {1: "teapot", 2: "cup"}  # instance 3 matches no ground-truth object
 def test_plan_correct_compares_objects_per_stage_in_order_not_actions(tmp_path):
     from omnimanip_cli.evaluation.perception_eval import plan_correct
 
-    ok = _plan_run(tmp_path / "a", [("pick", None, "teapot"), ("tilt", "teapot", "cup")])
+    ok = _plan_run(tmp_path / "a", [("lift", None, "teapot"), ("pour", "teapot", "cup")])
     assert plan_correct(ok, GT, MATCH) is True  # other action words are fine
-    swapped = _plan_run(tmp_path / "b", [("tilt", "teapot", "cup"), ("pick", None, "teapot")])
+    swapped = _plan_run(tmp_path / "b", [("pour", "teapot", "cup"), ("lift", None, "teapot")])
     assert plan_correct(swapped, GT, MATCH) is False
-    short = _plan_run(tmp_path / "c", [("pick", None, "teapot")])
+    short = _plan_run(tmp_path / "c", [("lift", None, "teapot")])
     assert plan_correct(short, GT, MATCH) is False
-    wrong = _plan_run(tmp_path / "d", [("pick", None, "teapot"), ("tilt", "teapot", "mug")])
+    wrong = _plan_run(tmp_path / "d", [("lift", None, "teapot"), ("pour", "teapot", "mug")])
     assert plan_correct(wrong, GT, MATCH) is False  # an unmatched instance is never the expected object
     assert plan_correct(ok, {}, MATCH) is None  # nothing to judge against
     from omnimanip_cli.artifacts.rundir import RunDir
