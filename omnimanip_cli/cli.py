@@ -237,13 +237,15 @@ def init(
     typer.echo(f"wrote {obs_dir}; next: omnimanip run {run_dir}")
 
 
-from omnimanip_cli.evaluation.commands import eval_app  # noqa: E402  (sub-apps mount after the commands)
+from omnimanip_cli.bench.commands import bench_app  # noqa: E402  (sub-apps mount after the commands)
+from omnimanip_cli.evaluation.commands import eval_app  # noqa: E402
 from omnimanip_cli.reasoning.commands import reasoner_app  # noqa: E402
 from omnimanip_cli.sim.commands import sim_app  # noqa: E402
 
 app.add_typer(sim_app, name="sim", help="The simulated task suite: list, capture, render, oracle, bench.")
 app.add_typer(eval_app, name="eval", help="Measure the stages against simulator ground truth.")
 app.add_typer(reasoner_app, name="reasoner", help="Check the configured reasoner.")
+app.add_typer(bench_app, name="bench", help="Benchmarks: end-to-end trials, the solver, reports.")
 
 
 def main() -> None:
