@@ -105,3 +105,44 @@ def tilt_from_vertical(R: np.ndarray, axis: int = 2) -> float:
 def fmt(values: Sequence[float] | np.ndarray) -> str:
     """Numbers for MJCF attributes, compact and exact enough (0.1 micrometre)."""
     return " ".join(f"{float(v):.7g}" for v in np.asarray(values, dtype=float).ravel())
+
+
+def invert(T: np.ndarray) -> np.ndarray:
+    """Inverse of a rigid 4x4 transform (exact, no general matrix inverse)."""
+    T = np.asarray(T, dtype=float)
+    out = np.eye(4)
+    out[:3, :3] = T[:3, :3].T
+    out[:3, 3] = -T[:3, :3].T @ T[:3, 3]
+    return out
+
+
+def apply(T: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Points (N, 3) or (3,) mapped by the rigid transform T."""
+    T = np.asarray(T, dtype=float)
+    p = np.asarray(points, dtype=float)
+    return p @ T[:3, :3].T + T[:3, 3]
+
+
+def axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix of ``angle`` (rad) about the unit ``axis`` (Rodrigues)."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
+
+
+def rotate_about_line(T: np.ndarray, origin: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
+    """The pose T turned by ``angle`` (rad) about the world line through ``origin`` along ``axis``."""
+    R = axis_angle(axis, angle)
+    o = np.asarray(origin, dtype=float)
+    out = np.asarray(T, dtype=float).copy()
+    out[:3, :3] = R @ out[:3, :3]
+    out[:3, 3] = R @ (out[:3, 3] - o) + o
+    return out
+
+
+def angle_between(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle (rad) between two directions."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return float(np.arccos(np.clip(c, -1.0, 1.0)))
