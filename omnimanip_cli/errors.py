@@ -41,9 +41,16 @@ class LockedError(ArtifactError):
 
 
 class StageFailed(Exception):
-    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed."""
+    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed.
+
+    ``keep_outputs``: what the stage wrote still replaces its folder (marked failed in the manifest), for a
+    stage whose failure is itself a record worth keeping (an execution that did not succeed)."""
 
     exit_code = 1
+
+    def __init__(self, *args: object, keep_outputs: bool = False) -> None:
+        super().__init__(*args)
+        self.keep_outputs = keep_outputs
 
 
 class NotBuiltError(StageFailed):

@@ -22,6 +22,7 @@ from omnimanip_cli.artifacts.lock import RunLock
 from omnimanip_cli.artifacts.models import ManifestArtifact, StageRecord
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.config import RunConfig
+from omnimanip_cli.environment.protocol import Environment
 from omnimanip_cli.errors import ArtifactError, BadInputError, StageFailed
 from omnimanip_cli.stages.base import Stage, StageContext
 from omnimanip_cli.stages.registry import STAGE_ORDER, get_stage
@@ -110,7 +111,8 @@ def _swap_in(run: RunDir, stage: str) -> None:
 
 
 def execute_stage(run: RunDir, stage: Stage, config: RunConfig,
-                  progress: Callable[[str], None] = lambda m: None) -> StageRun:
+                  progress: Callable[[str], None] = lambda m: None,
+                  environment: Callable[[], Environment] | None = None) -> StageRun:
     """Run one stage unconditionally and record it in the manifest (the caller holds the lock)."""
     manifest = run.read_manifest()
     inputs = input_hashes(run, stage, config)
@@ -124,11 +126,15 @@ def execute_stage(run: RunDir, stage: Stage, config: RunConfig,
     t0 = time.perf_counter()
     error: str | None = None
     code = 0
+    kept = False
     try:
-        stage.run(StageContext(run=run, config=config, out=staging, progress=progress))
+        stage.run(StageContext(run=run, config=config, out=staging, progress=progress, environment=environment))
         _swap_in(run, stage.name)
     except (StageFailed, ArtifactError) as e:
         error, code = str(e), getattr(e, "exit_code", 1)
+        if getattr(e, "keep_outputs", False):  # the failure's record replaces the last outputs
+            _swap_in(run, stage.name)
+            kept = True
     except Exception as e:  # an algorithm bug: record it, fail the stage, keep the old outputs
         error, code = f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=6)}", 1
     finally:
@@ -142,8 +148,9 @@ def execute_stage(run: RunDir, stage: Stage, config: RunConfig,
         run.write_manifest(manifest)
         _update_stamp(run, stage.name, outputs)
         return StageRun(stage.name, "ran", duration)
+    outputs = run.hash_tree(run.stage_dir(stage.name)) if kept else {}
     manifest.stages[stage.name] = rec.model_copy(update=dict(status="failed", duration_s=round(duration, 3),
-                                                             error=error.strip(), pid=None))
+                                                             error=error.strip(), pid=None, outputs=outputs))
     run.write_manifest(manifest)
     return StageRun(stage.name, "failed", duration, error=error.strip(), exit_code=code)
 
@@ -172,7 +179,8 @@ def require_upstream(run: RunDir, stage: Stage, manifest: ManifestArtifact) -> N
 def run_pipeline(run: RunDir, config: RunConfig, stages: list[str], *, force_from: str | None = None,
                  force: bool = False, progress: Callable[[str], None] = lambda m: None,
                  on_stage: Callable[[StageRun, str], None] = lambda r, why: None,
-                 record: Callable[[RunDir, RunConfig], None] | None = None) -> list[StageRun]:
+                 record: Callable[[RunDir, RunConfig], None] | None = None,
+                 environment: Callable[[], Environment] | None = None) -> list[StageRun]:
     """Run ``stages`` in order; stop at the first failure. The caller holds the lock."""
     run.require_observation()
     results: list[StageRun] = []
@@ -189,7 +197,7 @@ def run_pipeline(run: RunDir, config: RunConfig, stages: list[str], *, force_fro
             on_stage(r, state.reason)
             continue
         why = "forced" if forced else state.reason
-        r = execute_stage(run, stage, config, progress)
+        r = execute_stage(run, stage, config, progress, environment)
         results.append(r)
         on_stage(r, why)
         if record is not None and r.outcome == "ran":

@@ -1,16 +1,99 @@
-"""Typed configuration of the execute stage (the environment it runs in, closed-loop execution)."""
+"""Typed configuration of the execute stage (the environment it runs in, closed-loop execution).
+
+Sub-sections: ``tracking`` (the 6D pose tracker), ``sim`` (the simulated backend and its evaluation
+devices, off by default).
+"""
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+class TrackingConfig(_Section):
+    rate_hz: float = Field(5.0, gt=0, description="tracker updates per second of environment time (each one "
+                           "observes every camera)")
+    max_width: int = Field(320, ge=32, description="depth images are subsampled to at most this width")
+    voxel: float = Field(0.004, gt=0, description="voxel size of the observed cloud, m")
+    model_points: int = Field(1500, ge=50, description="surface samples of each object's mesh")
+    crop_margin: float = Field(0.03, ge=0, description="observed points this far outside an object's predicted "
+                               "box are ignored, m")
+    correspondence: list[float] = Field([0.02, 0.01, 0.006], min_length=1, description="ICP passes: the "
+                                        "largest point-to-plane correspondence distance of each, m")
+    iterations: int = Field(12, ge=1, description="ICP iterations per pass")
+    recrops: int = Field(3, ge=0, description="crop again around the new estimate this often while it moves")
+    min_points: int = Field(25, ge=3, description="fewer observed points than this: the object is not seen")
+    min_fitness: float = Field(0.45, ge=0, le=1, description="share of cropped points within the finest "
+                               "correspondence distance below which the object is lost (recovery search)")
+    recover_radius: float = Field(0.12, ge=0, description="a lost object is searched for this far around "
+                                  "its last pose, m (0: no search)")
+    plane_margin: float = Field(0.004, ge=0, description="points this close to the support plane are the "
+                                "table, m")
+
+
+class DisplaceDevice(_Section):
+    """Evaluation device: teleport one object horizontally (the target moves under the robot)."""
+
+    enabled: bool = False
+    object: str | None = Field(None, description="simulator object name; null: the passive object of the "
+                               "stage it fires at (from the task's expected stages)")
+    distance: float = Field(0.05, ge=0, description="m")
+    direction_deg: float | None = Field(None, description="world azimuth of the push; null: drawn from the "
+                                        "scene seed")
+    at_time: float | None = Field(None, ge=0, description="fire at this environment time (s)")
+    at_stage: int | None = Field(-1, description="fire when this stage starts (-1: the last stage), after "
+                                 "after_seconds; used when at_time is null")
+    after_seconds: float = Field(0.5, ge=0)
+
+
+class SlipDevice(_Section):
+    """Evaluation device: the held object's friction drops for a while, so it slips in (or out of) the hand."""
+
+    enabled: bool = False
+    at_time: float | None = Field(None, ge=0)
+    at_stage: int | None = Field(-1, description="fire when this stage starts (-1: the last stage)")
+    after_seconds: float = Field(0.5, ge=0)
+    friction_scale: float = Field(0.02, gt=0, le=1, description="factor on the held object's friction")
+    seconds: float = Field(1.0, gt=0, description="how long the friction stays low")
+
+
+class SimExecuteConfig(_Section):
+    image_size: list[int] | None = Field(None, min_length=2, max_length=2, description="WIDTH, HEIGHT of "
+                                         "the rebuilt scene's cameras; null: the capture's")
+    displace: DisplaceDevice = DisplaceDevice()
+    slip: SlipDevice = SlipDevice()
+
+
 class ExecuteConfig(_Section):
     backend: str = Field("sim", description="sim (rebuild RUN/sim/scene.json in MuJoCo) | python (an Environment "
                          "handed in through omnimanip_cli.execute(run_dir, env))")
-    closed_loop: bool = Field(True, description="track object poses and re-solve; false: follow the first plan")
+    closed_loop: bool = Field(True, description="track object poses, re-target and re-plan; false: follow the "
+                              "first plan unchanged (open loop)")
     max_replans: int = Field(2, ge=0, description="re-perceive and re-plan a failed stage at most this often")
+    control_dt: float = Field(0.02, gt=0, description="seconds between pose commands (waypoints are "
+                              "interpolated in between)")
+    max_speed: float = Field(0.3, gt=0, description="TCP speed limit, m/s (slower than planned if needed)")
+    max_turn_speed: float = Field(1.5, gt=0, description="TCP rotation speed limit, rad/s")
+    gripper_seconds: float = Field(0.5, gt=0, description="a full-stroke gripper change is ramped over this")
+    gripper_hold: float = Field(0.4, ge=0, description="wait after a gripper change")
+    empty_opening: float = Field(0.025, ge=0, le=1, description="a closed gripper this far open or less holds "
+                                 "nothing (0..1 of the stroke)")
+    retreat: float = Field(0.10, ge=0, description="before re-perceiving, open and rise this far, m")
+    settle_seconds: float = Field(0.5, ge=0, description="wait after the last waypoint before judging")
+    resolve_translation: float = Field(0.01, gt=0, description="a tracked pose this far from the one the plan "
+                                       "assumed re-targets the remaining waypoints, m")
+    resolve_rotation_deg: float = Field(5.0, gt=0, description="the same for rotation, degrees")
+    correction_speed: float = Field(0.15, gt=0, description="a re-target is blended in at this speed, m/s")
+    frame_interval: float = Field(0.5, gt=0, description="camera images are kept in log.npz this often (s)")
+    tracking: TrackingConfig = TrackingConfig()
+    sim: SimExecuteConfig = SimExecuteConfig()
+
+    @model_validator(mode="after")
+    def _correspondence_decreasing(self) -> ExecuteConfig:
+        c = self.tracking.correspondence
+        if any(b > a for a, b in zip(c, c[1:])) or min(c) <= 0:
+            raise ValueError("tracking.correspondence must be positive and not increasing")
+        return self

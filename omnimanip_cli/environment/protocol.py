@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+FULL_OPENING_M = 0.08  # the distance between the pads at gripper opening 1 (the Panda's stroke)
+
 
 class EnvironmentError_(RuntimeError):
     """Raised by an environment for a command it cannot carry out (e.g. an unreachable pose)."""

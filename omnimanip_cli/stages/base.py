@@ -14,6 +14,7 @@ from typing import ClassVar
 
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.config import RunConfig
+from omnimanip_cli.environment.protocol import Environment
 from omnimanip_cli.viz.recorder import Recorder
 
 
@@ -23,6 +24,8 @@ class StageContext:
     config: RunConfig
     out: Path  # staging folder; becomes RUN/<stage>/ when run() returns
     progress: Callable[[str], None] = field(default=lambda msg: None)
+    # the environment execute runs in, when the caller brings one (execute.backend=python)
+    environment: Callable[[], Environment] | None = None
 
 
 class Stage(abc.ABC):

@@ -25,8 +25,8 @@ class Recorder:
             self.stream.spawn()
         self.stream.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
 
-    def image(self, entity: str, rgb: np.ndarray) -> None:
-        self.stream.log(entity, self._rr.Image(np.asarray(rgb)), static=True)
+    def image(self, entity: str, rgb: np.ndarray, static: bool = True) -> None:
+        self.stream.log(entity, self._rr.Image(np.asarray(rgb)), static=static)
 
     def segmentation(self, entity: str, labels: np.ndarray) -> None:
         self.stream.log(entity, self._rr.SegmentationImage(np.asarray(labels)), static=True)
@@ -60,14 +60,30 @@ class Recorder:
                                                   vectors=np.asarray(vectors, np.float32), colors=colors,
                                                   labels=labels), static=True)
 
-    def frame(self, entity: str, T: np.ndarray, length: float = 0.05) -> None:
+    def frame(self, entity: str, T: np.ndarray, length: float = 0.05, static: bool = True) -> None:
         """A coordinate frame as three arrows (x red, y green, z blue)."""
         T = np.asarray(T, float)
         o = np.repeat(T[None, :3, 3], 3, axis=0)
-        self.arrows(entity, o, T[:3, :3].T * length, colors=np.array([[255, 0, 0], [0, 255, 0], [0, 0, 255]]))
+        self.stream.log(entity, self._rr.Arrows3D(origins=o.astype(np.float32),
+                                                  vectors=(T[:3, :3].T * length).astype(np.float32),
+                                                  colors=np.array([[255, 0, 0], [0, 255, 0], [0, 0, 255]])),
+                        static=static)
 
-    def text(self, entity: str, text: str) -> None:
-        self.stream.log(entity, self._rr.TextDocument(text, media_type="text/markdown"), static=True)
+    # -- the timeline (an episode as it ran) ----------------------------------------------------
+    def set_time(self, seconds: float, timeline: str = "sim_time") -> None:
+        """Later non-static logs belong to ``seconds`` on ``timeline``."""
+        self.stream.set_time(timeline, duration=float(seconds))
+
+    def transform(self, entity: str, T: np.ndarray, static: bool = False) -> None:
+        """Place ``entity`` (and what is logged below it) at pose T."""
+        T = np.asarray(T, float)
+        self.stream.log(entity, self._rr.Transform3D(translation=T[:3, 3], mat3x3=T[:3, :3]), static=static)
+
+    def scalar(self, entity: str, value: float) -> None:
+        self.stream.log(entity, self._rr.Scalars(float(value)))
+
+    def text(self, entity: str, text: str, static: bool = True) -> None:
+        self.stream.log(entity, self._rr.TextDocument(text, media_type="text/markdown"), static=static)
 
     def close(self) -> None:
         self.stream.flush()

@@ -1,0 +1,520 @@
+"""Closed-loop execution of a plan through the environment protocol (``command`` + ``step`` only).
+
+The executor follows trajectory.npz stage by stage: between waypoints it interpolates the TCP pose
+(position linear, orientation slerp) every ``control_dt`` seconds, never faster than ``max_speed``
+and ``max_turn_speed``; a gripper change happens at the waypoint it belongs to, ramped over
+``gripper_seconds`` per full stroke (a step command lets the pads tunnel through a thin object),
+followed by ``gripper_hold``.
+
+Checks from what the robot senses, per stage:
+- a grasp stage whose close leaves the gripper at ``empty_opening`` or less closed on nothing;
+- while an object is held, a gripper that closes to ``empty_opening`` lost it (it left the hand).
+
+Closed loop (``closed_loop``): every 1/``tracking.rate_hz`` seconds the objects are tracked
+(perception.tracking) from a fresh observation. A passive object that moved more than
+``resolve_translation`` / ``resolve_rotation_deg`` from the pose the plan assumed re-targets the
+remaining waypoints of the stages defined on it (a target relative to an object moves with it); a
+held object whose pose in the hand differs from the grasp's ``T_tcp_object`` by as much re-targets
+the TCP so that the object, not the hand, follows the plan. Corrections are blended in at
+``correction_speed``, and frozen once a stage makes contact (close, motion, release). A failed check
+opens the hand, backs off, observes afresh and calls ``replan`` (at most ``max_replans`` times),
+then resumes at the latest grasp stage. Open loop runs the first plan unchanged: checks are
+recorded, nothing is re-planned or re-targeted.
+
+An ``EnvironmentError_`` from ``command`` (an unreachable pose) ends the episode: the stage failed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from omnimanip_cli.artifacts.models import PlanStep, StageOutcome
+from omnimanip_cli.artifacts.trajectory import PHASES
+from omnimanip_cli.environment.config import ExecuteConfig
+from omnimanip_cli.environment.episode import EpisodeLog, ExecutionPlan
+from omnimanip_cli.environment.hand import hand_boxes
+from omnimanip_cli.environment.protocol import Environment, EnvironmentError_, Observation
+from omnimanip_cli.geometry.transforms import (
+    invert,
+    matrix_from_quat,
+    pose,
+    quat_from_matrix,
+    rotation_angle,
+    slerp,
+)
+from omnimanip_cli.perception.tracking import PoseTracker, object_model
+
+ReplanFn = Callable[[Observation, int], ExecutionPlan]  # (fresh observation, attempt 1..) -> a new plan
+TruthFn = Callable[[], dict[str, np.ndarray]]  # simulation only: label -> true T_world_object
+StageListener = Callable[[int], None]  # told when a stage starts (evaluation devices)
+
+OBJECT_ACTIONS = ("lift", "place", "fit", "insert", "pour", "hammer")  # actions with a held, active object
+FREEZE_PHASES = frozenset(PHASES.index(p) for p in ("close", "lift", "motion", "release", "retreat", "hold"))
+RELEASE = PHASES.index("release")
+
+
+class StageCheckFailed(Exception):
+    """What the robot sensed says the stage did not do its job."""
+
+
+class ReplanFailed(Exception):
+    """The pipeline could not plan again from the fresh observation."""
+
+
+def interpolate(T0: np.ndarray, T1: np.ndarray, s: float) -> np.ndarray:
+    """Position linear, orientation slerp, at fraction ``s``."""
+    q = slerp(quat_from_matrix(T0[:3, :3]), quat_from_matrix(T1[:3, :3]), float(s))
+    return pose(matrix_from_quat(q), T0[:3, 3] + s * (T1[:3, 3] - T0[:3, 3]))
+
+
+def pose_change(Ta: np.ndarray, Tb: np.ndarray) -> tuple[float, float]:
+    """(metres, degrees) between two poses."""
+    return float(np.linalg.norm(Ta[:3, 3] - Tb[:3, 3])), float(np.degrees(rotation_angle(Ta[:3, :3], Tb[:3, :3])))
+
+
+def step_towards(T_from: np.ndarray, T_to: np.ndarray, max_metres: float, max_radians: float) -> np.ndarray:
+    dist, angle = pose_change(T_from, T_to)
+    s = min(1.0, max_metres / dist if dist > 1e-12 else 1.0, max_radians / np.radians(angle) if angle > 1e-9 else 1.0)
+    return T_to.copy() if s >= 1.0 else interpolate(T_from, T_to, s)
+
+
+@dataclass
+class EpisodeResult:
+    stages: list[StageOutcome]
+    replans: int
+    resolves: int
+    tracking_error_mm: float | None
+    tracking_hz: float | None
+    sim_seconds: float
+    aborted: bool
+    message: str
+    log: EpisodeLog
+    plan: ExecutionPlan  # the last plan followed
+
+
+@dataclass
+class _StageRecord:
+    start_time: float | None = None
+    end_time: float | None = None
+    outcome: str = "skipped"
+    replans: int = 0
+    resolves: int = 0
+    errors: list[float] = field(default_factory=list)
+    message: str = ""
+
+
+class Executor:
+    def __init__(self, env: Environment, plan: ExecutionPlan, config: ExecuteConfig, *,
+                 replan: ReplanFn | None = None, truth: TruthFn | None = None,
+                 listeners: Sequence[StageListener] = (), progress: Callable[[str], None] = lambda m: None) -> None:
+        self.env, self.config = env, config
+        self.replan_fn, self.truth_fn = replan, truth
+        self.listeners = list(listeners)
+        self.progress = progress
+        self.log = EpisodeLog()
+        self.closed_loop = bool(config.closed_loop)
+        self.replans = 0
+        self.resolves = 0
+        self._records: list[_StageRecord] = [_StageRecord() for _ in plan.steps]
+        self._plan_index = -1
+        self._tracker: PoseTracker | None = None
+        self._hz: list[tuple[int, float]] = []
+        self._stage, self._phase = 0, 0
+        self._bridge = True
+        self._start(plan)
+
+    # ------------------------------------------------------------------ plan state
+    def _start(self, plan: ExecutionPlan) -> None:
+        """Follow ``plan`` from now: fresh tracker, no corrections, the pose the plan assumed per object."""
+        self.plan = plan
+        self._plan_index += 1
+        if self._tracker is not None:
+            self._hz.append((self._tracker.object_updates, self._tracker.seconds))
+        self._planned = {k: np.asarray(o.T_world_object, float) for k, o in plan.objects.items()}
+        self._estimate = {k: T.copy() for k, T in self._planned.items()}  # tracked poses
+        self._reference = {k: T.copy() for k, T in self._planned.items()}  # last pose that re-targeted
+        self._correction = {k: np.eye(4) for k in plan.objects}  # target of the passive correction
+        self._applied = {k: np.eye(4) for k in plan.objects}  # blended correction in use
+        self._held: str | None = None
+        self._in_hand: np.ndarray | None = None  # tracked T_tcp_object of the held object
+        self._in_hand_reference: np.ndarray | None = None
+        self._in_hand_applied: np.ndarray | None = None
+        self._tracker = None
+        if self.closed_loop and plan.objects:
+            models = {k: object_model(k, o.vertices, o.faces, o.symmetry, self.config.tracking.model_points)
+                      for k, o in plan.objects.items()}
+            self._tracker = PoseTracker(models, self._planned, self.config.tracking, plane=plan.plane)
+        self._truth0 = self.truth_fn() if self.truth_fn is not None else None
+        self._track0 = {k: T.copy() for k, T in self._planned.items()}
+        self._next_track = self.env.time
+        self._frozen = False
+
+    def _step_of(self, stage: int) -> PlanStep:
+        return self.plan.steps[stage]
+
+    # ------------------------------------------------------------------ the episode
+    def run(self) -> EpisodeResult:
+        env, cfg = self.env, self.config
+        t_start = env.time
+        self._home = env.ee_pose()
+        self._raw_last = self._home.copy()  # the last waypoint reached, in the plan's coordinates
+        self._command_pose = self._home.copy()
+        self._command_grip = float(env.gripper_state())
+        self._observe_frame(force=True)
+        stage, aborted, message = 0, False, ""
+        while stage < self.plan.stage_count:
+            record = self._records[stage]
+            if record.start_time is None:
+                record.start_time = env.time
+            for listener in self.listeners:
+                listener(stage)
+            try:
+                self._run_stage(stage)
+                record.outcome, record.end_time = "success", env.time
+                stage += 1
+            except StageCheckFailed as e:
+                record.message = str(e)
+                self.log.note(env.time, f"stage {stage}: {e}")
+                self.progress(f"execute: stage {stage} ({self._step_of(stage).action}): {e}")
+                if not self.closed_loop:  # open loop: note it and go on with the plan as it is
+                    record.outcome, record.end_time = "failure", env.time
+                    stage += 1
+                    continue
+                if self.replan_fn is None or self.replans >= cfg.max_replans:
+                    record.outcome, record.end_time = "failure", env.time
+                    aborted = True
+                    message = f"stage {stage} ({self._step_of(stage).action}) failed: {e}" + (
+                        f" after {self.replans} re-plans" if self.replans else "")
+                    break
+                try:
+                    stage = self._recover_and_replan(stage)
+                except (ReplanFailed, EnvironmentError_) as e2:
+                    record.outcome, record.end_time = "failure", env.time
+                    aborted = True
+                    message = f"stage {stage} ({self._step_of(stage).action}) failed: {e}; re-plan failed: {e2}"
+                    break
+            except EnvironmentError_ as e:
+                record.outcome, record.end_time = "failure", env.time
+                record.message = f"{type(e).__name__}: {e}"
+                aborted = True
+                message = f"stage {stage} ({self._step_of(stage).action}) failed: the environment refused a " \
+                          f"command: {e}"
+                self.log.note(env.time, message)
+                break
+        if not aborted and cfg.settle_seconds > 0:
+            self._hold(cfg.settle_seconds)
+        self._observe_frame(force=True)
+        return self._result(aborted, message, env.time - t_start)
+
+    def _result(self, aborted: bool, message: str, sim_seconds: float) -> EpisodeResult:
+        outcomes = []
+        for i, r in enumerate(self._records):
+            action = self.plan.steps[i].action if i < len(self.plan.steps) else "grasp"
+            duration = (r.end_time - r.start_time) if r.start_time is not None and r.end_time is not None else 0.0
+            errors = [e for e in r.errors if np.isfinite(e)]
+            outcomes.append(StageOutcome(stage_index=i, action=action, outcome=r.outcome, replans=r.replans,
+                                         resolves=r.resolves, duration_s=round(max(0.0, duration), 4),
+                                         tracking_error_mm=round(float(np.mean(errors)), 3) if errors else None,
+                                         message=r.message))
+        errors = [e for r in self._records for e in r.errors if np.isfinite(e)]
+        updates, seconds = 0, 0.0
+        for u, s in [*self._hz, *([(self._tracker.object_updates, self._tracker.seconds)] if self._tracker else [])]:
+            updates, seconds = updates + u, seconds + s
+        return EpisodeResult(
+            stages=outcomes, replans=self.replans, resolves=self.resolves,
+            tracking_error_mm=round(float(np.mean(errors)), 3) if errors else None,
+            tracking_hz=round(updates / seconds, 2) if seconds > 0 else None,
+            sim_seconds=round(float(sim_seconds), 4), aborted=aborted, message=message, log=self.log,
+            plan=self.plan)
+
+    # ------------------------------------------------------------------ one stage
+    def _run_stage(self, stage: int) -> None:
+        step = self._step_of(stage)
+        self._frozen = False
+        self._stage = stage
+        if step.action != "grasp" and step.held_object is not None and self._held is None \
+                and step.T_tcp_object is not None:
+            self._held = step.held_object  # a plan that starts holding (a re-plan from a later stage)
+        for i in self.plan.trajectory.indices(stage):
+            phase = int(self.plan.trajectory.phase[i])
+            self._phase = phase
+            if phase in FREEZE_PHASES:
+                self._frozen = True
+            self._goto(int(i))
+        if step.action == "grasp" and self._held is None:
+            raise StageCheckFailed("the grasp stage ended without closing the gripper on its object")
+
+    def _goto(self, i: int) -> None:
+        traj = self.plan.trajectory
+        raw = traj.T_world_tcp[i]
+        grip = float(traj.gripper[i])
+        # the first waypoint (of the episode, or after a re-plan) is reached by a smooth bridging move
+        dt_plan = 0.0 if self._bridge or i == 0 else float(traj.times[i] - traj.times[i - 1])
+        self._move(self._raw_last, raw, dt_plan, smooth=self._bridge)
+        self._bridge = False
+        self._raw_last = raw.copy()
+        if abs(grip - self._command_grip) > 1e-3:
+            self._gripper_to(grip)
+
+    def _move(self, raw_from: np.ndarray, raw_to: np.ndarray, duration: float, smooth: bool) -> None:
+        cfg = self.config
+        dist, angle = pose_change(raw_from, raw_to)
+        # a smooth start and stop peaks at 1.5 times the mean speed
+        limit = 1.5 if smooth else 1.0
+        duration = max(duration, limit * dist / cfg.max_speed, limit * np.radians(angle) / cfg.max_turn_speed)
+        n = max(1, int(np.ceil(duration / cfg.control_dt - 1e-9)))
+        for k in range(1, n + 1):
+            s = k / n
+            if smooth:
+                s = 3 * s**2 - 2 * s**3
+            self._command(self._corrected(interpolate(raw_from, raw_to, s)), self._command_grip)
+            self._advance(duration / n)
+
+    def _gripper_to(self, target: float) -> None:
+        cfg = self.config
+        start = self._command_grip
+        seconds = max(cfg.control_dt, abs(target - start) * cfg.gripper_seconds)
+        n = max(1, int(np.ceil(seconds / cfg.control_dt - 1e-9)))
+        for k in range(1, n + 1):
+            self._command(self._corrected(self._raw_last), start + (target - start) * k / n)
+            self._advance(seconds / n)
+        self._hold(cfg.gripper_hold)
+        self._after_gripper(start, target)
+
+    def _after_gripper(self, start: float, target: float) -> None:
+        step = self._step_of(self._stage)
+        opening = float(self.env.gripper_state())
+        closing = target < start
+        if closing and step.action == "grasp" and self._held is None:
+            if opening <= self.config.empty_opening:
+                raise StageCheckFailed(f"the gripper closed on nothing (opening {opening:.3f} <= "
+                                       f"{self.config.empty_opening})")
+            self._held = step.grasp.object if step.grasp is not None else step.held_object
+            if self._held is not None and step.T_tcp_object is not None:
+                P = np.asarray(step.T_tcp_object, float)
+                self._in_hand = self._in_hand_reference = self._in_hand_applied = P.copy()
+            self.log.note(self.env.time, f"stage {self._stage}: holding {self._held} (opening {opening:.3f})")
+        elif not closing and self._held is not None and target > self.config.empty_opening:
+            self.log.note(self.env.time, f"stage {self._stage}: released {self._held}")
+            if self._held in self._estimate:  # what lies where it was let go is the new reference
+                self._reference[self._held] = self._estimate[self._held].copy()
+            self._held = None
+            self._in_hand = self._in_hand_reference = self._in_hand_applied = None
+
+    def _hold(self, seconds: float) -> None:
+        cfg = self.config
+        n = max(1, int(np.ceil(seconds / cfg.control_dt - 1e-9)))
+        for _ in range(n):
+            self._command(self._corrected(self._raw_last), self._command_grip)
+            self._advance(seconds / n)
+
+    # ------------------------------------------------------------------ commands and time
+    def _command(self, T: np.ndarray, grip: float) -> None:
+        grip = float(np.clip(grip, 0.0, 1.0))
+        self.env.command(T, grip)
+        self._command_pose, self._command_grip = T, grip
+
+    def _advance(self, seconds: float) -> None:
+        env = self.env
+        env.step(seconds)
+        self._blend(seconds)
+        step = self._step_of(self._stage)
+        opening = float(env.gripper_state())
+        T_tcp = env.ee_pose()
+        log = self.log
+        log.time.append(env.time)
+        log.T_tcp.append(T_tcp)
+        log.T_command.append(self._command_pose.copy())
+        log.T_target.append(self._corrected(np.asarray(step.target, float)))
+        log.gripper_command.append(self._command_grip)
+        log.gripper_state.append(opening)
+        log.stage.append(self._stage)
+        log.phase.append(self._phase)
+        log.plan.append(self._plan_index)
+        if self._held is not None and self._command_grip <= self.config.empty_opening \
+                and opening <= self.config.empty_opening:
+            held, self._held = self._held, None
+            raise StageCheckFailed(f"{held} left the gripper (the fingers closed to {opening:.3f})")
+        if self._tracker is not None and env.time >= self._next_track - 1e-9:
+            self._next_track = env.time + 1.0 / self.config.tracking.rate_hz
+            self._track(T_tcp, opening)
+        else:
+            self._observe_frame()
+
+    # ------------------------------------------------------------------ tracking and corrections
+    def _observe_frame(self, force: bool = False, obs: Observation | None = None) -> None:
+        t = self.env.time
+        if not force and self.log.frame_time and t - self.log.frame_time[-1] < self.config.frame_interval:
+            return
+        if force and self.log.frame_time and abs(t - self.log.frame_time[-1]) < 1e-9:
+            return
+        obs = obs if obs is not None else self.env.observe()
+        self.log.frame_time.append(t)
+        for name, frame in obs.cameras.items():
+            self.log.frames.setdefault(name, []).append(np.asarray(frame.rgb)[::2, ::2].copy())
+
+    def _track(self, T_tcp: np.ndarray, opening: float) -> None:
+        assert self._tracker is not None
+        obs = self.env.observe()
+        self._observe_frame(obs=obs)
+        predicted = {}
+        if self._held is not None and self._in_hand is not None and self._held in self._estimate:
+            predicted[self._held] = T_tcp @ self._in_hand
+        results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening))
+        record = self._records[self._stage]
+        seen = {}
+        for name, r in results.items():
+            seen[name] = r.seen
+            self._estimate[name] = r.pose
+        if self._held is not None and results.get(self._held) is not None and results[self._held].seen:
+            self._in_hand = invert(T_tcp) @ results[self._held].pose
+        self._retarget(record)
+        self.log.track_time.append(self.env.time)
+        self.log.track_pose.append({k: v.copy() for k, v in self._estimate.items()})
+        self.log.track_seen.append(seen)
+        if self.truth_fn is not None and self._truth0 is not None:
+            truth = self.truth_fn()
+            self.log.true_pose.append({k: truth[k] for k in self._estimate if k in truth})
+            errors = {k: self._tracking_error(k, truth) for k in self._estimate if k in truth}
+            self.log.track_error_mm.append(errors)
+            record.errors += [e for e in errors.values() if np.isfinite(e)]
+
+    def _tracking_error(self, name: str, truth: dict[str, np.ndarray]) -> float:
+        """Mean distance (mm) between the mesh's points moved by the tracked motion and by the true one
+        since the plan's observation (the perceived pose itself is perception's error, not tracking's)."""
+        if self._truth0 is None or name not in self._truth0:
+            return float("nan")
+        pts = self._tracker.models[name].points if self._tracker is not None else None
+        if pts is None:
+            return float("nan")
+        world0 = pts @ self._track0[name][:3, :3].T + self._track0[name][:3, 3]
+        T_true = truth[name] @ invert(self._truth0[name])
+        tracked = pts @ self._estimate[name][:3, :3].T + self._estimate[name][:3, 3]
+        true = world0 @ T_true[:3, :3].T + T_true[:3, 3]
+        return float(np.mean(np.linalg.norm(tracked - true, axis=1)) * 1000.0)
+
+    def _moved(self, Ta: np.ndarray, Tb: np.ndarray) -> bool:
+        d, a = pose_change(Ta, Tb)
+        return d > self.config.resolve_translation or a > self.config.resolve_rotation_deg
+
+    def _retarget(self, record: _StageRecord) -> None:
+        if self._frozen:
+            return
+        stage = self._stage
+        passive = self.plan.passive[stage] if stage < len(self.plan.passive) else None
+        if passive is not None and passive != self._held and passive in self._estimate:
+            if self._moved(self._estimate[passive], self._reference[passive]):
+                self._reference[passive] = self._estimate[passive].copy()
+                self._correction[passive] = self._reference[passive] @ invert(self._planned[passive])
+                self._count_resolve(record, f"{passive} moved: stage {stage} re-targeted")
+        step = self._step_of(stage)
+        if step.action in OBJECT_ACTIONS and self._held is not None and self._in_hand is not None \
+                and self._in_hand_reference is not None and self._moved(self._in_hand, self._in_hand_reference):
+            self._in_hand_reference = self._in_hand.copy()
+            self._count_resolve(record, f"{self._held} moved in the hand: stage {stage} re-targeted")
+
+    def _count_resolve(self, record: _StageRecord, text: str) -> None:
+        self.resolves += 1
+        record.resolves += 1
+        self.log.note(self.env.time, text)
+
+    def _blend(self, seconds: float) -> None:
+        """Move the applied corrections towards their targets at ``correction_speed``."""
+        if self._frozen:
+            return
+        cfg = self.config
+        metres, radians = cfg.correction_speed * seconds, cfg.max_turn_speed * 0.5 * seconds
+        for k in self._applied:
+            self._applied[k] = step_towards(self._applied[k], self._correction[k], metres, radians)
+        if self._in_hand_applied is not None and self._in_hand_reference is not None:
+            self._in_hand_applied = step_towards(self._in_hand_applied, self._in_hand_reference, metres, radians)
+
+    def _corrected(self, T_raw: np.ndarray) -> np.ndarray:
+        """A planned TCP pose with the current corrections: the passive object's motion, the held object's
+        pose in the hand."""
+        stage = self._stage
+        T = np.asarray(T_raw, float)
+        passive = self.plan.passive[stage] if stage < len(self.plan.passive) else None
+        if passive is not None and passive in self._applied and passive != self._held:
+            T = self._applied[passive] @ T
+        step = self._step_of(stage)
+        if step.action in OBJECT_ACTIONS and self._held is not None and self._in_hand_applied is not None \
+                and step.T_tcp_object is not None:
+            T = T @ np.asarray(step.T_tcp_object, float) @ invert(self._in_hand_applied)
+        return T
+
+    # ------------------------------------------------------------------ recovery
+    def _recover_and_replan(self, stage: int) -> int:
+        """Open, back off, return to where the first observation was taken, observe, re-plan; the stage to
+        resume at (the latest grasp stage up to the failed one)."""
+        cfg, env = self.config, self.env
+        self._frozen = True
+        self._held = None
+        self._in_hand = self._in_hand_reference = self._in_hand_applied = None
+        if self._command_grip < 1.0:
+            self._gripper_to_open()
+        up = self._command_pose.copy()
+        up[2, 3] += cfg.retreat
+        self._move_free(self._command_pose, up)
+        self._move_free(up, self._home)
+        self._hold(0.3)
+        obs = env.observe()
+        self.replans += 1
+        self._records[stage].replans += 1
+        self.log.note(env.time, f"re-plan {self.replans} after stage {stage} failed")
+        self.progress(f"execute: re-plan {self.replans} from a fresh observation")
+        try:
+            plan = self.replan_fn(obs, self.replans)  # type: ignore[misc]
+        except ReplanFailed:
+            raise
+        except Exception as e:  # the pipeline's own failure (no objects found, no constraint passed, ...)
+            raise ReplanFailed(f"{type(e).__name__}: {e}") from e
+        resume = stage
+        if plan.stage_count != len(self._records):
+            raise ReplanFailed(f"the new plan has {plan.stage_count} stages, the first had {len(self._records)}")
+        grasps = [i for i in range(stage + 1) if plan.steps[i].action == "grasp"]
+        resume = grasps[-1] if grasps else stage
+        self._start(plan)
+        self._raw_last = self._command_pose.copy()
+        self._bridge = True
+        for later in range(resume, len(self._records)):
+            if later != stage:
+                self._records[later].outcome = "skipped"
+        return resume
+
+    def _gripper_to_open(self) -> None:
+        cfg = self.config
+        start = self._command_grip
+        n = max(1, int(np.ceil((1.0 - start) * cfg.gripper_seconds / cfg.control_dt)))
+        for k in range(1, n + 1):
+            self._command(self._command_pose, start + (1.0 - start) * k / n)
+            self._advance_plain(cfg.control_dt)
+        self._advance_plain(cfg.gripper_hold)
+
+    def _move_free(self, T_from: np.ndarray, T_to: np.ndarray) -> None:
+        cfg = self.config
+        dist, angle = pose_change(T_from, T_to)
+        duration = max(1.5 * dist / cfg.max_speed, 1.5 * np.radians(angle) / cfg.max_turn_speed, cfg.control_dt)
+        n = max(1, int(np.ceil(duration / cfg.control_dt)))
+        for k in range(1, n + 1):
+            s = k / n
+            self._command(interpolate(T_from, T_to, 3 * s**2 - 2 * s**3), self._command_grip)
+            self._advance_plain(duration / n)
+
+    def _advance_plain(self, seconds: float) -> None:
+        """Time passes with no checks or tracking (recovery motions)."""
+        self.env.step(seconds)
+        log = self.log
+        log.time.append(self.env.time)
+        log.T_tcp.append(self.env.ee_pose())
+        log.T_command.append(self._command_pose.copy())
+        log.T_target.append(self._command_pose.copy())
+        log.gripper_command.append(self._command_grip)
+        log.gripper_state.append(float(self.env.gripper_state()))
+        log.stage.append(self._stage)
+        log.phase.append(self._phase)
+        log.plan.append(self._plan_index)
+

@@ -1,0 +1,275 @@
+"""6D pose tracking of known objects from depth: point-to-plane ICP against each object's mesh.
+
+Each update takes one observation (every camera, the wrist camera included), back-projects the
+depth subsampled to about ``max_width`` pixels across, drops the support plane and regions the
+caller excludes (the robot's own hand), and for each object:
+
+1. crops the cloud to the object's predicted box (plus a margin), keeps the points that lie closer
+   to this object's surface than to any other tracked object's, voxel-downsamples them;
+2. runs point-to-plane ICP (open3d, Tukey loss) from the predicted pose through passes of shrinking
+   correspondence distance, and crops again around the new estimate while it keeps moving;
+3. when too few cropped points fit the mesh (the object jumped, or was pushed), searches around the
+   last pose: clusters of the points in ``recover_radius`` each seed an ICP, the best fit wins.
+
+A body of revolution (symmetry ``rotational``) keeps its predicted rotation about its own axis: ICP
+cannot observe it, and a drifting yaw would turn every target defined relative to the object.
+Poses map canonical coordinates to the world (``T_world_object``), as poses.json does.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import open3d as o3d
+import trimesh
+from scipy.spatial import cKDTree
+
+from omnimanip_cli.environment.config import TrackingConfig
+from omnimanip_cli.environment.protocol import CameraFrame, Observation
+from omnimanip_cli.geometry.camera import backproject
+from omnimanip_cli.geometry.transforms import invert, rotation_between
+from omnimanip_cli.perception.pointcloud import voxel_downsample
+
+_REG = o3d.pipelines.registration
+
+
+@dataclass
+class ObjectModel:
+    """An object's surface samples and normals in its canonical frame."""
+
+    name: str
+    points: np.ndarray  # (N, 3)
+    normals: np.ndarray  # (N, 3)
+    symmetry: str = "none"
+    tree: cKDTree = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.tree = cKDTree(self.points)
+        self.lo = self.points.min(axis=0)
+        self.hi = self.points.max(axis=0)
+
+
+def object_model(name: str, vertices: np.ndarray, faces: np.ndarray, symmetry: str = "none",
+                 samples: int = 1500, seed: int = 0) -> ObjectModel:
+    """Surface samples of a canonical-frame mesh (evenly spread, with the faces' outward normals)."""
+    mesh = trimesh.Trimesh(np.asarray(vertices, float), np.asarray(faces, np.int64), process=False)
+    if len(mesh.faces) == 0:
+        raise ValueError(f"{name}: the mesh has no faces to track")
+    points, face_index = trimesh.sample.sample_surface_even(mesh, samples, seed=seed)
+    if len(points) < samples // 2:  # even sampling may return fewer; top up with plain sampling
+        more, more_index = trimesh.sample.sample_surface(mesh, samples - len(points), seed=seed)
+        points, face_index = np.vstack([points, more]), np.concatenate([face_index, more_index])
+    return ObjectModel(name, np.asarray(points, float), np.asarray(mesh.face_normals[face_index], float), symmetry)
+
+
+@dataclass
+class ExclusionBox:
+    """Observed points inside this box (pose of its centre, half extents) are ignored (e.g. the hand)."""
+
+    T_world_box: np.ndarray
+    half_extents: np.ndarray
+
+
+@dataclass
+class TrackResult:
+    name: str
+    pose: np.ndarray  # T_world_object after the update (the prediction when not seen)
+    seen: bool
+    points: int  # observed points used
+    fitness: float  # share of them within the finest correspondence distance
+    rmse: float
+    recovered: bool = False
+
+
+def observed_cloud(frames: list[CameraFrame], max_width: int) -> np.ndarray:
+    """World points of every camera's depth, each image subsampled to at most ``max_width`` across."""
+    clouds = []
+    for f in frames:
+        stride = max(1, int(np.ceil(f.width / max_width)))
+        pts, _ = backproject(f.depth, f.K, f.T_world_cam, stride=stride)
+        clouds.append(pts)
+    return np.concatenate(clouds) if clouds else np.zeros((0, 3))
+
+
+def _inside(points: np.ndarray, T_world_frame: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    local = (points - T_world_frame[:3, 3]) @ T_world_frame[:3, :3]
+    return np.all((local >= lo) & (local <= hi), axis=1)
+
+
+def _keep_axis_rotation(T_new: np.ndarray, T_prior: np.ndarray) -> np.ndarray:
+    """``T_new``'s position and axis tilt with ``T_prior``'s rotation about the object's own z axis."""
+    out = T_new.copy()
+    out[:3, :3] = rotation_between(T_prior[:3, 2], T_new[:3, 2]) @ T_prior[:3, :3]
+    return out
+
+
+class PoseTracker:
+    """Tracks the poses of a fixed set of objects over observations."""
+
+    def __init__(self, models: dict[str, ObjectModel], poses: dict[str, np.ndarray], config: TrackingConfig,
+                 plane: tuple[np.ndarray, float] | None = None) -> None:
+        missing = sorted(set(models) - set(poses))
+        if missing:
+            raise ValueError(f"no initial pose for tracked objects {missing}")
+        self.models = models
+        self.poses = {k: np.asarray(poses[k], float).copy() for k in models}
+        self.config = config
+        self.plane = (np.asarray(plane[0], float), float(plane[1])) if plane is not None else None
+        self.updates = 0
+        self.object_updates = 0
+        self.seconds = 0.0
+        self._targets = {}
+        for name, m in models.items():
+            pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(m.points))
+            pc.normals = o3d.utility.Vector3dVector(m.normals)
+            self._targets[name] = pc
+
+    @property
+    def hz_per_object(self) -> float | None:
+        """Object updates per second of tracker computation (rendering not counted)."""
+        return self.object_updates / self.seconds if self.seconds > 0 else None
+
+    def set_pose(self, name: str, pose: np.ndarray) -> None:
+        self.poses[name] = np.asarray(pose, float).copy()
+
+    def update(self, obs: Observation, predicted: dict[str, np.ndarray] | None = None,
+               exclude: list[ExclusionBox] | None = None, only: list[str] | None = None) -> dict[str, TrackResult]:
+        """Track every object (or those in ``only``) from ``obs``; ``predicted`` overrides the last poses as
+        ICP starts (a held object moves with the hand)."""
+        t0 = time.perf_counter()
+        cfg = self.config
+        points = observed_cloud(list(obs.cameras.values()), cfg.max_width)
+        if self.plane is not None and len(points):
+            normal, offset = self.plane
+            points = points[points @ normal + offset > cfg.plane_margin]
+        for box in exclude or []:
+            points = points[~_inside(points, box.T_world_box, -box.half_extents, box.half_extents)]
+        names = [n for n in self.models if only is None or n in only]
+        priors = {n: np.asarray((predicted or {}).get(n, self.poses[n]), float) for n in self.models}
+        results = {}
+        for name in names:
+            results[name] = self._track_one(name, points, priors)
+            self.poses[name] = results[name].pose
+            priors[name] = results[name].pose
+        self.updates += 1
+        self.object_updates += len(names)
+        self.seconds += time.perf_counter() - t0
+        return results
+
+    # -- one object -----------------------------------------------------------------------------
+    def _own_points(self, name: str, points: np.ndarray, T: np.ndarray, priors: dict[str, np.ndarray],
+                    margin: float) -> np.ndarray:
+        m = self.models[name]
+        sel = points[_inside(points, T, m.lo - margin, m.hi + margin)]
+        if len(sel) == 0:
+            return sel
+        local = (sel - T[:3, 3]) @ T[:3, :3]
+        mine, _ = m.tree.query(local)
+        keep = np.ones(len(sel), bool)
+        for other, om in self.models.items():
+            if other == name:
+                continue
+            To = priors[other]
+            near = _inside(sel, To, om.lo - 0.02, om.hi + 0.02)
+            if not near.any():
+                continue
+            theirs, _ = om.tree.query((sel[near] - To[:3, 3]) @ To[:3, :3])
+            idx = np.flatnonzero(near)
+            keep[idx[theirs < mine[near]]] = False
+        sel = sel[keep]
+        return sel[voxel_downsample(sel, self.config.voxel)] if len(sel) else sel
+
+    def _translate(self, name: str, points: np.ndarray, T_init: np.ndarray, steps: int = 8) -> np.ndarray:
+        """Point-to-plane alignment by translation only: a large shift seen by full ICP on a mostly round
+        object turns it about its axis (a cylinder's rotation is free), after which a small feature
+        (a handle) can no longer pull it back."""
+        m = self.models[name]
+        T = T_init.copy()
+        for _ in range(steps):
+            local = (points - T[:3, 3]) @ T[:3, :3]
+            dist, idx = m.tree.query(local, distance_upper_bound=self.config.correspondence[0])
+            ok = np.isfinite(dist)
+            if ok.sum() < 3:
+                break
+            n, r = m.normals[idx[ok]], np.einsum("ij,ij->i", m.normals[idx[ok]], local[ok] - m.points[idx[ok]])
+            shift = np.linalg.solve(n.T @ n + 1e-6 * np.eye(3), -n.T @ r)  # move the points by shift (canonical)
+            T[:3, 3] -= T[:3, :3] @ shift
+            if np.linalg.norm(shift) < 2e-4:
+                break
+        return T
+
+    def _icp(self, name: str, points: np.ndarray, T_init: np.ndarray) -> tuple[np.ndarray, float, float]:
+        cfg = self.config
+        source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+        T = invert(self._translate(name, points, T_init))  # ICP maps observed world points into the canonical frame
+        criteria = _REG.ICPConvergenceCriteria(max_iteration=cfg.iterations)
+        result = None
+        for dist in cfg.correspondence:
+            est = _REG.TransformationEstimationPointToPlane(_REG.TukeyLoss(k=dist))
+            result = _REG.registration_icp(source, self._targets[name], dist, T, est, criteria)
+            T = np.asarray(result.transformation)
+        assert result is not None
+        return invert(T), float(result.fitness), float(result.inlier_rmse)
+
+    def _fit(self, name: str, points: np.ndarray, T_start: np.ndarray, priors: dict[str, np.ndarray]
+             ) -> tuple[np.ndarray, int, float, float]:
+        cfg = self.config
+        T, fitness, rmse, used = T_start, 0.0, np.inf, 0
+        for _ in range(cfg.recrops + 1):
+            own = self._own_points(name, points, T, priors, cfg.crop_margin)
+            if len(own) < cfg.min_points:
+                return T, len(own), 0.0, np.inf
+            T_new, fitness, rmse = self._icp(name, own, T)
+            used = len(own)
+            moved = np.linalg.norm(T_new[:3, 3] - T[:3, 3])
+            T = T_new
+            if moved < 0.5 * cfg.crop_margin:
+                break
+        return T, used, fitness, rmse
+
+    def _recover(self, name: str, points: np.ndarray, prior: np.ndarray, priors: dict[str, np.ndarray]
+                 ) -> tuple[np.ndarray, int, float, float] | None:
+        cfg = self.config
+        m = self.models[name]
+        centre_local = 0.5 * (m.lo + m.hi)
+        centre = prior[:3, :3] @ centre_local + prior[:3, 3]
+        near = points[np.linalg.norm(points - centre, axis=1) < cfg.recover_radius + 0.5 * np.linalg.norm(
+            m.hi - m.lo)]
+        near = near[voxel_downsample(near, 2 * cfg.voxel)] if len(near) else near
+        if len(near) < cfg.min_points:
+            return None
+        pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(near))
+        labels = np.asarray(pc.cluster_dbscan(eps=3 * cfg.voxel, min_points=4))
+        best = None
+        for label in range(labels.max() + 1 if len(labels) else 0):
+            cluster = near[labels == label]
+            if len(cluster) < cfg.min_points // 2:
+                continue
+            T0 = prior.copy()
+            # put the predicted box's centre over the cluster's, at the prior's height
+            shift = cluster.mean(axis=0) - centre
+            shift[2] = 0.0
+            T0[:3, 3] += shift
+            T, used, fitness, rmse = self._fit(name, points, T0, priors)
+            if used >= cfg.min_points and (best is None or fitness * used > best[2] * best[1]):
+                best = (T, used, fitness, rmse)
+        return best
+
+    def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray]) -> TrackResult:
+        cfg = self.config
+        prior = priors[name]
+        T, used, fitness, rmse = self._fit(name, points, prior, priors)
+        recovered = False
+        if (used < cfg.min_points or fitness < cfg.min_fitness) and cfg.recover_radius > 0:
+            found = self._recover(name, points, prior, priors)
+            if found is not None and found[2] >= cfg.min_fitness and found[2] * found[1] > fitness * used:
+                T, used, fitness, rmse = found
+                recovered = True
+        seen = used >= cfg.min_points and fitness >= cfg.min_fitness
+        if not seen:
+            return TrackResult(name, prior.copy(), False, used, fitness, rmse)
+        if self.models[name].symmetry == "rotational":
+            T = _keep_axis_rotation(T, prior)
+        return TrackResult(name, T, True, used, fitness, rmse, recovered)

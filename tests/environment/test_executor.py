@@ -1,0 +1,135 @@
+"""The executor against a scripted fake environment: order, gripper ramps, checks, re-plans, re-targets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from omnimanip_cli.environment.config import ExecuteConfig
+from omnimanip_cli.environment.executor import Executor
+from omnimanip_cli.environment.protocol import Observation
+from omnimanip_cli.geometry.transforms import pose
+from tests.environment.fakes import FakeEnvironment, block_mesh, pad_mesh, pick_and_place_plan, spec
+
+
+def config(**kw: object) -> ExecuteConfig:
+    return ExecuteConfig(**{"settle_seconds": 0.0, **kw})
+
+
+def command_index(env: FakeEnvironment, T: np.ndarray, after: int) -> int:
+    for k in range(after, len(env.commands)):
+        if np.allclose(env.commands[k][0], T, atol=1e-9):
+            return k
+    raise AssertionError(f"waypoint {np.round(T[:3, 3], 3).tolist()} never commanded after command {after}")
+
+
+def test_waypoints_arrive_in_order_with_a_ramped_close() -> None:
+    plan = pick_and_place_plan()
+    env = FakeEnvironment()
+    result = Executor(env, plan, config()).run()
+    assert not result.aborted, result.message
+    assert [s.outcome for s in result.stages] == ["success", "success"]
+    k = 0
+    for T in plan.trajectory.T_world_tcp:
+        k = command_index(env, T, k)
+    grips = [g for _, g in env.commands]
+    closing = [g for g in grips if 0.0 < g < 1.0]
+    assert len(closing) >= 5  # ramped, not a step
+    assert grips[-1] == 1.0
+    # the interpolation keeps every step within the speed limit
+    positions = np.array([T[:3, 3] for T, _ in env.commands])
+    assert np.max(np.linalg.norm(np.diff(positions, axis=0), axis=1)) <= 0.3 * 0.02 + 1e-6
+    assert len(result.log.time) == len(env.commands)
+
+
+def test_a_grasp_that_closes_on_nothing_triggers_a_replan() -> None:
+    env = FakeEnvironment(holds=[False, True])
+    calls: list[tuple[Observation, int]] = []
+
+    def replan(obs: Observation, attempt: int):  # noqa: ANN202
+        calls.append((obs, attempt))
+        return pick_and_place_plan(object_xy=(0.52, 0.01))
+
+    result = Executor(env, pick_and_place_plan(), config(), replan=replan).run()
+    assert len(calls) == 1 and isinstance(calls[0][0], Observation) and calls[0][1] == 1
+    assert result.replans == 1 and result.stages[0].replans == 1
+    assert not result.aborted and [s.outcome for s in result.stages] == ["success", "success"]
+    assert "closed on nothing" in result.stages[0].message
+    # the second grasp went to the re-planned object position
+    replanned = pick_and_place_plan(object_xy=(0.52, 0.01)).trajectory.T_world_tcp[2]
+    command_index(env, replanned, 0)
+
+
+def test_the_stage_fails_once_the_replans_are_spent() -> None:
+    env = FakeEnvironment(holds=[False])
+    calls = []
+
+    def replan(obs: Observation, attempt: int):  # noqa: ANN202
+        calls.append(attempt)
+        return pick_and_place_plan()
+
+    result = Executor(env, pick_and_place_plan(), config(max_replans=2), replan=replan).run()
+    assert calls == [1, 2]
+    assert result.aborted and result.stages[0].outcome == "failure" and result.stages[1].outcome == "skipped"
+    assert "closed on nothing" in result.message and "after 2 re-plans" in result.message
+
+
+def test_an_object_that_leaves_the_gripper_is_regrasped_from_the_grasp_stage() -> None:
+    env = FakeEnvironment(holds=[True, True])
+    env.drop_when = lambda T: T[1, 3] > 0.05  # on the way to the tray
+    replans = []
+
+    def replan(obs: Observation, attempt: int):  # noqa: ANN202
+        replans.append(attempt)
+        env.drop_when = None
+        return pick_and_place_plan()
+
+    result = Executor(env, pick_and_place_plan(), config(), replan=replan).run()
+    assert replans == [1]
+    assert "left the gripper" in result.stages[1].message
+    assert [s.outcome for s in result.stages] == ["success", "success"] and not result.aborted
+    # after the re-plan the robot went back to grasp (stage 0's grasp pose commanded twice)
+    grasp_pose = pick_and_place_plan().trajectory.T_world_tcp[2]
+    first = command_index(env, grasp_pose, 0)
+    command_index(env, grasp_pose, first + 1)
+
+
+def test_open_loop_records_a_failed_check_and_goes_on_without_replanning() -> None:
+    env = FakeEnvironment(holds=[False])
+    called = []
+    result = Executor(env, pick_and_place_plan(), config(closed_loop=False),
+                      replan=lambda obs, k: called.append(k)).run()  # type: ignore[arg-type,func-returns-value]
+    assert called == [] and result.replans == 0 and not result.aborted
+    assert result.stages[0].outcome == "failure"
+
+
+def test_an_unreachable_command_ends_the_episode_with_the_protocols_error() -> None:
+    env = FakeEnvironment(unreachable=lambda T: T[1, 3] > 0.1)  # the place target is out of reach
+    result = Executor(env, pick_and_place_plan(), config()).run()
+    assert result.aborted
+    assert [s.outcome for s in result.stages] == ["success", "failure"]
+    assert "refused a command" in result.message and "out of reach" in result.stages[1].message
+
+
+@pytest.mark.parametrize("closed_loop", [True, False])
+def test_a_moved_passive_object_retargets_the_stage_in_closed_loop_only(closed_loop: bool) -> None:
+    """The tray is pushed 4 cm while the block is carried: closed loop places on the tray where it is now."""
+    T_block, T_pad = pose(np.eye(3), [0.5, 0.0, 0.0]), pose(np.eye(3), [0.5, 0.2, 0.0])
+    scene = {"block": (block_mesh(), T_block), "pad": (pad_mesh(), T_pad)}
+    objects = {"block": spec("block", block_mesh(), T_block), "pad": spec("pad", pad_mesh(), T_pad)}
+    env = FakeEnvironment(scene=scene)
+    moved = pose(np.eye(3), [0.54, 0.2, 0.0])
+    env.moves.append((2.4, "pad", moved))
+    result = Executor(env, pick_and_place_plan(objects=objects), config(closed_loop=closed_loop,
+                                                                           correction_speed=0.3)).run()
+    assert not result.aborted, result.message
+    planned_target = pick_and_place_plan().trajectory.T_world_tcp[7]
+    last_closed = max(k for k, (_, g) in enumerate(env.commands) if g == 0.0)
+    released = env.commands[last_closed + 1][0]  # where the hand was when it began to open
+    offset = released[:3, 3] - planned_target[:3, 3]
+    if closed_loop:
+        assert result.resolves >= 1 and result.stages[1].resolves >= 1
+        assert np.allclose(offset, [0.04, 0.0, 0.0], atol=0.005), offset
+        assert result.tracking_hz is not None and result.tracking_hz > 0
+    else:
+        assert result.resolves == 0 and np.allclose(offset, 0.0, atol=1e-9)

@@ -1,0 +1,104 @@
+"""The ICP tracker recovers known displacements of meshes seen by ray-cast depth cameras."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from omnimanip_cli.environment.config import TrackingConfig
+from omnimanip_cli.geometry.transforms import axis_angle, pose, rotation_angle
+from omnimanip_cli.perception.tracking import ExclusionBox, PoseTracker, object_model
+from tests.raycast import render
+
+
+def mug() -> trimesh.Trimesh:
+    """A cup-like body with a handle on +x (no rotational symmetry), bottom centre at the origin."""
+    body = trimesh.creation.cylinder(radius=0.035, height=0.09, sections=96)
+    body.apply_translation([0, 0, 0.045])
+    handle = trimesh.creation.box(extents=[0.03, 0.012, 0.05])
+    handle.apply_translation([0.048, 0, 0.05])
+    return trimesh.util.concatenate([body, handle])
+
+
+def block() -> trimesh.Trimesh:
+    box = trimesh.creation.box(extents=[0.10, 0.06, 0.04])
+    box.apply_translation([0, 0, 0.02])
+    return box
+
+
+EYES = [np.array([1.2, 0.3, 0.6]), np.array([0.3, 0.5, 0.5])]  # the second one sees the handle side-on
+PLANE = (np.array([0.0, 0.0, 1.0]), 0.0)
+
+
+def errors(T_est: np.ndarray, T_true: np.ndarray) -> tuple[float, float]:
+    return (float(np.linalg.norm(T_est[:3, 3] - T_true[:3, 3])) * 1000,
+            float(np.degrees(rotation_angle(T_est[:3, :3], T_true[:3, :3]))))
+
+
+@pytest.mark.parametrize("shift, yaw_deg", [((0.02, 0.0), 0.0), ((-0.01, 0.015), 8.0), ((0.0, -0.03), -6.0)])
+def test_tracker_recovers_a_small_displacement(shift: tuple[float, float], yaw_deg: float) -> None:
+    mesh = mug()
+    T0 = pose(axis_angle([0, 0, 1], 0.4), [0.5, 0.0, 0.0])
+    T1 = pose(axis_angle([0, 0, 1], 0.4 + np.radians(yaw_deg)), [0.5 + shift[0], shift[1], 0.0])
+    tracker = PoseTracker({"mug": object_model("mug", mesh.vertices, mesh.faces)}, {"mug": T0},
+                          TrackingConfig(), plane=PLANE)
+    result = tracker.update(render("track", [(mesh, T1)], EYES))["mug"]
+    assert result.seen
+    dt, dr = errors(result.pose, T1)
+    assert dt < 5.0 and dr < 3.0, (dt, dr)
+
+
+def test_tracker_finds_an_object_pushed_5_cm_between_updates() -> None:
+    """A jump larger than the crop margin: the recovery search around the last pose finds it."""
+    mesh = block()
+    T0 = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.0, 0.0])
+    T1 = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.05, 0.0])
+    model = object_model("block", mesh.vertices, mesh.faces)
+    tracker = PoseTracker({"block": model}, {"block": T0}, TrackingConfig(), plane=PLANE)
+    result = tracker.update(render("track", [(mesh, T1)], EYES))["block"]
+    dt, dr = errors(result.pose, T1)
+    assert result.seen and dt < 5.0 and dr < 3.0, (dt, dr, result)
+
+
+def test_a_neighbour_does_not_pull_the_tracked_object() -> None:
+    cup, other = mug(), block()
+    T_cup = pose(np.eye(3), [0.5, 0.0, 0.0])
+    T_block = pose(np.eye(3), [0.5, 0.09, 0.0])
+    T_cup_moved = pose(axis_angle([0, 0, 1], np.radians(4)), [0.505, 0.012, 0.0])
+    models = {"cup": object_model("cup", cup.vertices, cup.faces),
+              "block": object_model("block", other.vertices, other.faces)}
+    tracker = PoseTracker(models, {"cup": T_cup, "block": T_block}, TrackingConfig(), plane=PLANE)
+    results = tracker.update(render("track", [(cup, T_cup_moved), (other, T_block)], EYES))
+    assert errors(results["cup"].pose, T_cup_moved)[0] < 5.0
+    assert errors(results["block"].pose, T_block)[0] < 3.0
+
+
+def test_an_unseen_object_keeps_its_prediction_and_says_so() -> None:
+    mesh = mug()
+    T0 = pose(np.eye(3), [0.5, 0.0, 0.0])
+    tracker = PoseTracker({"mug": object_model("mug", mesh.vertices, mesh.faces)}, {"mug": T0},
+                          TrackingConfig(), plane=PLANE)
+    hide = ExclusionBox(pose(np.eye(3), [0.5, 0.0, 0.05]), np.array([0.2, 0.2, 0.2]))
+    result = tracker.update(render("track", [(mesh, T0)], EYES), exclude=[hide])["mug"]
+    assert not result.seen and np.allclose(result.pose, T0)
+
+
+def yaw_deg(T: np.ndarray) -> float:
+    return float(np.degrees(np.arctan2(T[1, 0], T[0, 0])))
+
+
+@pytest.mark.parametrize("symmetry", ["rotational", "none"])
+def test_a_body_of_revolution_keeps_its_predicted_yaw(symmetry: str) -> None:
+    """A 12-sided prism turned by 12 degrees: its facets show the turn, which ICP follows, but a body the
+    pipeline calls rotational keeps the prior's rotation about its axis (only its position follows)."""
+    prism = trimesh.creation.cylinder(radius=0.035, height=0.1, sections=12)
+    prism.apply_translation([0, 0, 0.05])
+    T0 = pose(np.eye(3), [0.5, 0.0, 0.0])
+    T1 = pose(axis_angle([0, 0, 1], np.radians(12)), [0.51, 0.01, 0.0])
+    tracker = PoseTracker({"can": object_model("can", prism.vertices, prism.faces, symmetry)}, {"can": T0},
+                          TrackingConfig(), plane=PLANE)
+    result = tracker.update(render("track", [(prism, T1)], EYES))["can"]
+    assert errors(result.pose, T1)[0] < 5.0
+    expected = 0.0 if symmetry == "rotational" else 12.0
+    assert abs(yaw_deg(result.pose) - expected) < 2.0, yaw_deg(result.pose)
