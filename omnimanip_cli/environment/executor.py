@@ -363,7 +363,8 @@ class Executor:
         predicted = {}
         if self._held is not None and self._in_hand is not None and self._held in self._estimate:
             predicted[self._held] = T_tcp @ self._in_hand
-        results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening))
+        held = {self._held} if self._held is not None else set()
+        results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening), held=held)
         record = self._records[self._stage]
         seen = {}
         for name, r in results.items():

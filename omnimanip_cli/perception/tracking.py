@@ -11,9 +11,17 @@ caller excludes (the robot's own hand), and for each object:
 3. when too few cropped points fit the mesh (the object jumped, or was pushed), searches around the
    last pose: clusters of the points in ``recover_radius`` each seed an ICP, the best fit wins.
 
+An object resting on the support plane (every object not in ``held``) is tracked in the plane: its
+height and tilt stay as predicted, only its position along the plane and its turn about the plane's
+normal follow the data. That removes what a partial view leaves unconstrained (a cup's vertical
+walls say nothing of its height once the hand hides its rim). A held object is tracked in 6D.
 A body of revolution (symmetry ``rotational``) keeps its predicted rotation about its own axis: ICP
 cannot observe it, and a drifting yaw would turn every target defined relative to the object.
-Poses map canonical coordinates to the world (``T_world_object``), as poses.json does.
+
+Poses map canonical coordinates to the world (``T_world_object``), as poses.json does. A reconstructed
+mesh does not fit the data it came from exactly (its completed back, its smoothing): the first fit of
+each object anchors an offset, and the tracker reports the initial pose moved by the tracked motion,
+so an object that has not moved reads exactly where perception put it.
 """
 
 from __future__ import annotations
@@ -29,7 +37,7 @@ from scipy.spatial import cKDTree
 from omnimanip_cli.environment.config import TrackingConfig
 from omnimanip_cli.environment.protocol import CameraFrame, Observation
 from omnimanip_cli.geometry.camera import backproject
-from omnimanip_cli.geometry.transforms import invert, rotation_between
+from omnimanip_cli.geometry.transforms import axis_angle, invert, rotation_between
 from omnimanip_cli.perception.pointcloud import voxel_downsample
 
 _REG = o3d.pipelines.registration
@@ -93,9 +101,37 @@ def observed_cloud(frames: list[CameraFrame], max_width: int) -> np.ndarray:
     return np.concatenate(clouds) if clouds else np.zeros((0, 3))
 
 
+def _to_local(points: np.ndarray, T_world_frame: np.ndarray) -> np.ndarray:
+    """World points in the frame's coordinates (einsum: see geometry.camera.to_world)."""
+    return np.einsum("ij,jk->ik", points - T_world_frame[:3, 3], T_world_frame[:3, :3])
+
+
 def _inside(points: np.ndarray, T_world_frame: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    local = (points - T_world_frame[:3, 3]) @ T_world_frame[:3, :3]
+    local = _to_local(points, T_world_frame)
     return np.all((local >= lo) & (local <= hi), axis=1)
+
+
+def _in_plane(T_new: np.ndarray, T_prior: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """``T_prior`` moved by the part of the change to ``T_new`` that keeps it on the plane: the
+    translation along the plane and the rotation about its normal."""
+    delta = T_new @ invert(T_prior)
+    n = normal / np.linalg.norm(normal)
+    # the rotation about n closest to delta's: twist of delta's rotation about n
+    R = delta[:3, :3]
+    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(n, a)
+    u /= np.linalg.norm(u)
+    v = R @ u
+    v -= n * float(n @ v)
+    angle = float(np.arctan2(n @ np.cross(u, v), u @ v))
+    twist = axis_angle(n, angle)
+    out = np.eye(4)
+    out[:3, :3] = twist @ T_prior[:3, :3]
+    centre = T_prior[:3, 3]
+    moved = delta[:3, :3] @ centre + delta[:3, 3]
+    step = moved - centre
+    out[:3, 3] = centre + step - n * float(n @ step)
+    return out
 
 
 def _keep_axis_rotation(T_new: np.ndarray, T_prior: np.ndarray) -> np.ndarray:
@@ -120,6 +156,7 @@ class PoseTracker:
         self.updates = 0
         self.object_updates = 0
         self.seconds = 0.0
+        self._offset: dict[str, np.ndarray] = {}  # fitted frame = reported frame @ offset, from the first fit
         self._targets = {}
         for name, m in models.items():
             pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(m.points))
@@ -135,9 +172,11 @@ class PoseTracker:
         self.poses[name] = np.asarray(pose, float).copy()
 
     def update(self, obs: Observation, predicted: dict[str, np.ndarray] | None = None,
-               exclude: list[ExclusionBox] | None = None, only: list[str] | None = None) -> dict[str, TrackResult]:
-        """Track every object (or those in ``only``) from ``obs``; ``predicted`` overrides the last poses as
-        ICP starts (a held object moves with the hand)."""
+               exclude: list[ExclusionBox] | None = None, only: list[str] | None = None,
+               held: set[str] | frozenset[str] = frozenset()) -> dict[str, TrackResult]:
+        """Track every object (or those in ``only``) from ``obs``. ``predicted`` overrides the last poses as
+        ICP starts (a held object moves with the hand); objects in ``held`` are tracked in 6D, the others
+        on the support plane (when one is known)."""
         t0 = time.perf_counter()
         cfg = self.config
         points = observed_cloud(list(obs.cameras.values()), cfg.max_width)
@@ -147,16 +186,28 @@ class PoseTracker:
         for box in exclude or []:
             points = points[~_inside(points, box.T_world_box, -box.half_extents, box.half_extents)]
         names = [n for n in self.models if only is None or n in only]
-        priors = {n: np.asarray((predicted or {}).get(n, self.poses[n]), float) for n in self.models}
+        reported = {n: np.asarray((predicted or {}).get(n, self.poses[n]), float) for n in self.models}
+        priors = {n: self._to_fit(n, T) for n, T in reported.items()}
         results = {}
         for name in names:
-            results[name] = self._track_one(name, points, priors)
-            self.poses[name] = results[name].pose
-            priors[name] = results[name].pose
+            planar = self.plane is not None and name not in held
+            fit = self._track_one(name, points, priors, planar)
+            if fit.seen and name not in self._offset:
+                self._offset[name] = invert(reported[name]) @ fit.pose  # anchor: no motion yet
+            priors[name] = fit.pose
+            fit.pose = self._from_fit(name, fit.pose)
+            results[name] = fit
+            self.poses[name] = fit.pose
         self.updates += 1
         self.object_updates += len(names)
         self.seconds += time.perf_counter() - t0
         return results
+
+    def _to_fit(self, name: str, T: np.ndarray) -> np.ndarray:
+        return T @ self._offset[name] if name in self._offset else T
+
+    def _from_fit(self, name: str, T: np.ndarray) -> np.ndarray:
+        return T @ invert(self._offset[name]) if name in self._offset else T
 
     # -- one object -----------------------------------------------------------------------------
     def _own_points(self, name: str, points: np.ndarray, T: np.ndarray, priors: dict[str, np.ndarray],
@@ -165,7 +216,7 @@ class PoseTracker:
         sel = points[_inside(points, T, m.lo - margin, m.hi + margin)]
         if len(sel) == 0:
             return sel
-        local = (sel - T[:3, 3]) @ T[:3, :3]
+        local = _to_local(sel, T)
         mine, _ = m.tree.query(local)
         keep = np.ones(len(sel), bool)
         for other, om in self.models.items():
@@ -175,53 +226,63 @@ class PoseTracker:
             near = _inside(sel, To, om.lo - 0.02, om.hi + 0.02)
             if not near.any():
                 continue
-            theirs, _ = om.tree.query((sel[near] - To[:3, 3]) @ To[:3, :3])
+            theirs, _ = om.tree.query(_to_local(sel[near], To))
             idx = np.flatnonzero(near)
             keep[idx[theirs < mine[near]]] = False
         sel = sel[keep]
         return sel[voxel_downsample(sel, self.config.voxel)] if len(sel) else sel
 
-    def _translate(self, name: str, points: np.ndarray, T_init: np.ndarray, steps: int = 8) -> np.ndarray:
+    def _translate(self, name: str, points: np.ndarray, T_init: np.ndarray, planar: bool, steps: int = 8
+                   ) -> np.ndarray:
         """Point-to-plane alignment by translation only: a large shift seen by full ICP on a mostly round
         object turns it about its axis (a cylinder's rotation is free), after which a small feature
         (a handle) can no longer pull it back."""
         m = self.models[name]
         T = T_init.copy()
         for _ in range(steps):
-            local = (points - T[:3, 3]) @ T[:3, :3]
+            local = _to_local(points, T)
             dist, idx = m.tree.query(local, distance_upper_bound=self.config.correspondence[0])
             ok = np.isfinite(dist)
             if ok.sum() < 3:
                 break
             n, r = m.normals[idx[ok]], np.einsum("ij,ij->i", m.normals[idx[ok]], local[ok] - m.points[idx[ok]])
             shift = np.linalg.solve(n.T @ n + 1e-6 * np.eye(3), -n.T @ r)  # move the points by shift (canonical)
-            T[:3, 3] -= T[:3, :3] @ shift
+            world = -T[:3, :3] @ shift
+            if planar:
+                world -= self.plane[0] * float(self.plane[0] @ world)  # type: ignore[index]
+            T[:3, 3] += world
             if np.linalg.norm(shift) < 2e-4:
                 break
         return T
 
-    def _icp(self, name: str, points: np.ndarray, T_init: np.ndarray) -> tuple[np.ndarray, float, float]:
+    def _icp(self, name: str, points: np.ndarray, T_init: np.ndarray, planar: bool
+             ) -> tuple[np.ndarray, float, float]:
         cfg = self.config
         source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
-        T = invert(self._translate(name, points, T_init))  # ICP maps observed world points into the canonical frame
+        T_world = self._translate(name, points, T_init, planar)
         criteria = _REG.ICPConvergenceCriteria(max_iteration=cfg.iterations)
         result = None
         for dist in cfg.correspondence:
             est = _REG.TransformationEstimationPointToPlane(_REG.TukeyLoss(k=dist))
-            result = _REG.registration_icp(source, self._targets[name], dist, T, est, criteria)
-            T = np.asarray(result.transformation)
+            # ICP maps the observed world points into the canonical frame
+            result = _REG.registration_icp(source, self._targets[name], dist, invert(T_world), est, criteria)
+            T_world = invert(np.asarray(result.transformation))
+            if planar:
+                T_world = _in_plane(T_world, T_init, self.plane[0])  # type: ignore[index]
         assert result is not None
-        return invert(T), float(result.fitness), float(result.inlier_rmse)
+        if planar:  # the fit of the projected pose
+            result = _REG.evaluate_registration(source, self._targets[name], cfg.correspondence[-1], invert(T_world))
+        return T_world, float(result.fitness), float(result.inlier_rmse)
 
-    def _fit(self, name: str, points: np.ndarray, T_start: np.ndarray, priors: dict[str, np.ndarray]
-             ) -> tuple[np.ndarray, int, float, float]:
+    def _fit(self, name: str, points: np.ndarray, T_start: np.ndarray, priors: dict[str, np.ndarray],
+             planar: bool) -> tuple[np.ndarray, int, float, float]:
         cfg = self.config
         T, fitness, rmse, used = T_start, 0.0, np.inf, 0
         for _ in range(cfg.recrops + 1):
             own = self._own_points(name, points, T, priors, cfg.crop_margin)
             if len(own) < cfg.min_points:
                 return T, len(own), 0.0, np.inf
-            T_new, fitness, rmse = self._icp(name, own, T)
+            T_new, fitness, rmse = self._icp(name, own, T, planar)
             used = len(own)
             moved = np.linalg.norm(T_new[:3, 3] - T[:3, 3])
             T = T_new
@@ -229,8 +290,8 @@ class PoseTracker:
                 break
         return T, used, fitness, rmse
 
-    def _recover(self, name: str, points: np.ndarray, prior: np.ndarray, priors: dict[str, np.ndarray]
-                 ) -> tuple[np.ndarray, int, float, float] | None:
+    def _recover(self, name: str, points: np.ndarray, prior: np.ndarray, priors: dict[str, np.ndarray],
+                 planar: bool) -> tuple[np.ndarray, int, float, float] | None:
         cfg = self.config
         m = self.models[name]
         centre_local = 0.5 * (m.lo + m.hi)
@@ -252,18 +313,18 @@ class PoseTracker:
             shift = cluster.mean(axis=0) - centre
             shift[2] = 0.0
             T0[:3, 3] += shift
-            T, used, fitness, rmse = self._fit(name, points, T0, priors)
+            T, used, fitness, rmse = self._fit(name, points, T0, priors, planar)
             if used >= cfg.min_points and (best is None or fitness * used > best[2] * best[1]):
                 best = (T, used, fitness, rmse)
         return best
 
-    def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray]) -> TrackResult:
+    def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool) -> TrackResult:
         cfg = self.config
         prior = priors[name]
-        T, used, fitness, rmse = self._fit(name, points, prior, priors)
+        T, used, fitness, rmse = self._fit(name, points, prior, priors, planar)
         recovered = False
         if (used < cfg.min_points or fitness < cfg.min_fitness) and cfg.recover_radius > 0:
-            found = self._recover(name, points, prior, priors)
+            found = self._recover(name, points, prior, priors, planar)
             if found is not None and found[2] >= cfg.min_fitness and found[2] * found[1] > fitness * used:
                 T, used, fitness, rmse = found
                 recovered = True

@@ -43,6 +43,7 @@ def test_tracker_recovers_a_small_displacement(shift: tuple[float, float], yaw_d
     T1 = pose(axis_angle([0, 0, 1], 0.4 + np.radians(yaw_deg)), [0.5 + shift[0], shift[1], 0.0])
     tracker = PoseTracker({"mug": object_model("mug", mesh.vertices, mesh.faces)}, {"mug": T0},
                           TrackingConfig(), plane=PLANE)
+    tracker.update(render("track", [(mesh, T0)], EYES))  # the first update anchors (nothing moved yet)
     result = tracker.update(render("track", [(mesh, T1)], EYES))["mug"]
     assert result.seen
     dt, dr = errors(result.pose, T1)
@@ -56,6 +57,7 @@ def test_tracker_finds_an_object_pushed_5_cm_between_updates() -> None:
     T1 = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.05, 0.0])
     model = object_model("block", mesh.vertices, mesh.faces)
     tracker = PoseTracker({"block": model}, {"block": T0}, TrackingConfig(), plane=PLANE)
+    tracker.update(render("track", [(mesh, T0)], EYES))
     result = tracker.update(render("track", [(mesh, T1)], EYES))["block"]
     dt, dr = errors(result.pose, T1)
     assert result.seen and dt < 5.0 and dr < 3.0, (dt, dr, result)
@@ -69,6 +71,7 @@ def test_a_neighbour_does_not_pull_the_tracked_object() -> None:
     models = {"cup": object_model("cup", cup.vertices, cup.faces),
               "block": object_model("block", other.vertices, other.faces)}
     tracker = PoseTracker(models, {"cup": T_cup, "block": T_block}, TrackingConfig(), plane=PLANE)
+    tracker.update(render("track", [(cup, T_cup), (other, T_block)], EYES))
     results = tracker.update(render("track", [(cup, T_cup_moved), (other, T_block)], EYES))
     assert errors(results["cup"].pose, T_cup_moved)[0] < 5.0
     assert errors(results["block"].pose, T_block)[0] < 3.0
@@ -98,7 +101,43 @@ def test_a_body_of_revolution_keeps_its_predicted_yaw(symmetry: str) -> None:
     T1 = pose(axis_angle([0, 0, 1], np.radians(12)), [0.51, 0.01, 0.0])
     tracker = PoseTracker({"can": object_model("can", prism.vertices, prism.faces, symmetry)}, {"can": T0},
                           TrackingConfig(), plane=PLANE)
+    tracker.update(render("track", [(prism, T0)], EYES))
     result = tracker.update(render("track", [(prism, T1)], EYES))["can"]
     assert errors(result.pose, T1)[0] < 5.0
     expected = 0.0 if symmetry == "rotational" else 12.0
     assert abs(yaw_deg(result.pose) - expected) < 2.0, yaw_deg(result.pose)
+
+
+def test_an_imperfect_mesh_reads_the_perceived_pose_until_the_object_moves() -> None:
+    """The model is 4 mm off the true surface (a reconstruction's bias): the first fit anchors it."""
+    mesh = block()
+    model_mesh = block()
+    model_mesh.apply_translation([0.004, -0.003, 0.0])
+    T0 = pose(axis_angle([0, 0, 1], 0.3), [0.5, 0.0, 0.0])
+    T1 = pose(axis_angle([0, 0, 1], 0.3 + np.radians(5)), [0.52, 0.01, 0.0])
+    tracker = PoseTracker({"b": object_model("b", model_mesh.vertices, model_mesh.faces)}, {"b": T0},
+                          TrackingConfig(), plane=PLANE)
+    still = tracker.update(render("track", [(mesh, T0)], EYES))["b"]
+    assert np.allclose(still.pose, T0, atol=1e-9)
+    again = tracker.update(render("track", [(mesh, T0)], EYES))["b"]
+    assert errors(again.pose, T0)[0] < 1.0 and errors(again.pose, T0)[1] < 0.5
+    moved = tracker.update(render("track", [(mesh, T1)], EYES))["b"]
+    dt, dr = errors(moved.pose, T1)
+    assert dt < 5.0 and dr < 3.0, (dt, dr)
+
+
+def test_a_held_object_is_tracked_in_6d_a_resting_one_on_the_plane() -> None:
+    mesh = block()
+    T0 = pose(np.eye(3), [0.5, 0.0, 0.0])
+    T1 = pose(axis_angle([1, 0, 0], np.radians(4)), [0.5, 0.01, 0.03])  # lifted and tilted
+    for held in (set(), {"b"}):
+        tracker = PoseTracker({"b": object_model("b", mesh.vertices, mesh.faces)}, {"b": T0}, TrackingConfig(),
+                              plane=PLANE)
+        tracker.update(render("track", [(mesh, T0)], EYES))
+        r = tracker.update(render("track", [(mesh, T1)], EYES), predicted={"b": pose(np.eye(3), [0.5, 0.0, 0.03])},
+                           held=held)["b"]
+        if held:
+            dt, dr = errors(r.pose, T1)
+            assert dt < 5.0 and dr < 3.0, (dt, dr)
+        else:  # on the plane: the height and tilt stay as predicted
+            assert abs(r.pose[2, 3] - 0.03) < 1e-9 and np.allclose(r.pose[:3, 2], [0, 0, 1], atol=1e-9)
