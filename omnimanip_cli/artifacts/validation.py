@@ -22,14 +22,14 @@ def validate_run(run: RunDir) -> list[str]:
             data = read_json(path)
             model = model_for(data)
             if model is None:
-                if rel.parts[0] in ("reasoner", "sim"):
-                    continue  # cache records and simulator files have no artifact schema
+                if {"reasoner", "sim"} & set(rel.parts[:-1]):
+                    continue  # cache records and simulator files (also of a re-plan's run) have no artifact schema
                 found = data.get("schema") if isinstance(data, dict) else None
                 raise BadInputError(path, f"unknown artifact schema {found!r}", field="schema")
             parse_artifact(data, model, path)
         elif path.suffix == ".ply":
             read_ply(path)
-        elif path.suffix == ".npz" and rel.parts[0] != "observation":
+        elif path.suffix == ".npz" and "observation" not in rel.parts[:-1]:
             import numpy as np
 
             try:

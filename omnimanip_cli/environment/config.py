@@ -56,7 +56,7 @@ class SlipDevice(_Section):
     at_time: float | None = Field(None, ge=0)
     at_stage: int | None = Field(-1, description="fire when this stage starts (-1: the last stage)")
     after_seconds: float = Field(0.5, ge=0)
-    friction_scale: float = Field(0.02, gt=0, le=1, description="factor on the held object's friction")
+    friction_scale: float = Field(0.001, gt=0, le=1, description="factor on the held object's friction")
     seconds: float = Field(1.0, gt=0, description="how long the friction stays low")
 
 

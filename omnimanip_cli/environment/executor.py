@@ -139,6 +139,8 @@ class Executor:
         self._correction = {k: np.eye(4) for k in plan.objects}  # target of the passive correction
         self._applied = {k: np.eye(4) for k in plan.objects}  # blended correction in use
         self._held: str | None = None
+        self._lifted: set[str] = set()  # objects held since this plan's observation: no longer resting
+        self._released: set[str] = set()  # let go in this stage: falling or settling, not tracked till the next
         self._in_hand: np.ndarray | None = None  # tracked T_tcp_object of the held object
         self._in_hand_reference: np.ndarray | None = None
         self._in_hand_applied: np.ndarray | None = None
@@ -235,9 +237,11 @@ class Executor:
         step = self._step_of(stage)
         self._frozen = False
         self._stage = stage
+        self._released.clear()
         if step.action != "grasp" and step.held_object is not None and self._held is None \
                 and step.T_tcp_object is not None:
             self._held = step.held_object  # a plan that starts holding (a re-plan from a later stage)
+            self._lifted.add(step.held_object)
         for i in self.plan.trajectory.indices(stage):
             phase = int(self.plan.trajectory.phase[i])
             self._phase = phase
@@ -293,12 +297,15 @@ class Executor:
                 raise StageCheckFailed(f"the gripper closed on nothing (opening {opening:.3f} <= "
                                        f"{self.config.empty_opening})")
             self._held = step.grasp.object if step.grasp is not None else step.held_object
+            if self._held is not None:
+                self._lifted.add(self._held)
             if self._held is not None and step.T_tcp_object is not None:
                 P = np.asarray(step.T_tcp_object, float)
                 self._in_hand = self._in_hand_reference = self._in_hand_applied = P.copy()
             self.log.note(self.env.time, f"stage {self._stage}: holding {self._held} (opening {opening:.3f})")
         elif not closing and self._held is not None and target > self.config.empty_opening:
             self.log.note(self.env.time, f"stage {self._stage}: released {self._held}")
+            self._released.add(self._held)
             if self._held in self._estimate:  # what lies where it was let go is the new reference
                 self._reference[self._held] = self._estimate[self._held].copy()
             self._held = None
@@ -363,8 +370,9 @@ class Executor:
         predicted = {}
         if self._held is not None and self._in_hand is not None and self._held in self._estimate:
             predicted[self._held] = T_tcp @ self._in_hand
-        held = {self._held} if self._held is not None else set()
-        results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening), held=held)
+        # 6D for what is or was in the hand (a released object may come to rest anywhere), planar for the rest
+        results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening), held=self._lifted,
+                                       only=self._to_track())
         record = self._records[self._stage]
         seen = {}
         for name, r in results.items():
@@ -374,14 +382,22 @@ class Executor:
             self._in_hand = invert(T_tcp) @ results[self._held].pose
         self._retarget(record)
         self.log.track_time.append(self.env.time)
-        self.log.track_pose.append({k: v.copy() for k, v in self._estimate.items()})
+        self.log.track_pose.append({k: self._estimate[k].copy() for k in results})
         self.log.track_seen.append(seen)
         if self.truth_fn is not None and self._truth0 is not None:
             truth = self.truth_fn()
-            self.log.true_pose.append({k: truth[k] for k in self._estimate if k in truth})
-            errors = {k: self._tracking_error(k, truth) for k in self._estimate if k in truth}
+            self.log.true_pose.append({k: truth[k] for k in results if k in truth})
+            errors = {k: self._tracking_error(k, truth) for k in results if k in truth}
             self.log.track_error_mm.append(errors)
             record.errors += [e for e in errors.values() if np.isfinite(e)]
+
+    def _to_track(self) -> list[str]:
+        """What this and later stages act on or relative to, and what is in the hand; not what was just let go."""
+        names = {p for p in self.plan.passive[self._stage:] if p is not None}
+        names |= {s.held_object for s in self.plan.steps[self._stage:] if s.held_object is not None}
+        if self._held is not None:
+            names.add(self._held)
+        return [n for n in self.plan.objects if n in names and n not in self._released]
 
     def _tracking_error(self, name: str, truth: dict[str, np.ndarray]) -> float:
         """Mean distance (mm) between the mesh's points moved by the tracked motion and by the true one

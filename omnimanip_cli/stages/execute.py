@@ -22,6 +22,7 @@ from omnimanip_cli.artifacts.models import (
     ExecutionArtifact,
     InstancesArtifact,
     PlanArtifact,
+    PlanStep,
     PosesArtifact,
     TaskPlanArtifact,
 )
@@ -55,20 +56,37 @@ def load_execution_plan(run: RunDir) -> ExecutionPlan:
     trajectory = read_trajectory(solve / "trajectory.npz")
     task_plan = read_artifact(seg / "task_plan.json", TaskPlanArtifact)
     passive = {s.index: s.passive for s in task_plan.stages}
-    labels = {o.label for o in task_plan.objects}
+    # objects go by the task plan's labels; poses.json names files after them ("recycling bin" ->
+    # "recycling_bin"): match by instance id and accept either name in the plan
+    label_of = {o.instance_id: o.label for o in task_plan.objects}
+    alias = {o.label: o.label for o in task_plan.objects}
     poses = read_artifact(canon / "poses.json", PosesArtifact)
     objects = {}
     for p in poses.objects:
-        if p.label in labels:
-            vertices, faces = read_ply(run.root / p.file)
-            objects[p.label] = ObjectSpec(p.label, vertices, faces, p.symmetry, np.asarray(p.T_world_canon, float))
+        label = label_of.get(p.instance_id)
+        if label is None:
+            continue
+        if p.label:
+            alias[p.label] = label
+        vertices, faces = read_ply(run.root / p.file)
+        objects[label] = ObjectSpec(label, vertices, faces, p.symmetry, np.asarray(p.T_world_canon, float))
+    steps = [_with_labels(step, alias) for step in plan.stages]
     instances = read_artifact(seg / "instances.json", InstancesArtifact)
     plane = (np.asarray(instances.plane.normal, float), float(instances.plane.offset)) if instances.plane else None
     try:
-        return ExecutionPlan(steps=list(plan.stages), trajectory=trajectory,
+        return ExecutionPlan(steps=steps, trajectory=trajectory,
                              passive=[passive.get(s.stage_index) for s in plan.stages], objects=objects, plane=plane)
     except ValueError as e:
         raise BadInputError(solve / "trajectory.npz", str(e), field="stage") from e
+
+
+def _with_labels(step: PlanStep, alias: dict[str, str]) -> PlanStep:
+    update: dict[str, object] = {}
+    if step.held_object is not None:
+        update["held_object"] = alias.get(step.held_object, step.held_object)
+    if step.grasp is not None:
+        update["grasp"] = step.grasp.model_copy(update={"object": alias.get(step.grasp.object, step.grasp.object)})
+    return step.model_copy(update=update)
 
 
 def object_centres(plan: ExecutionPlan) -> dict[str, np.ndarray]:
