@@ -1,5 +1,6 @@
 # omnimanip: set-up, demo, tests, and the pipeline's stages as file targets on a run directory.
-#   make demo                          set up, run the pipeline on a committed capture, say where results are
+#   make demo                          set up, capture a simulated task, run all seven stages (the robot
+#                                      executes in simulation), print the outcome and where the recording is
 #   make test                          set up, run the test suite
 #   make RUN=runs/x segment            run one stage (and what it needs) when stale
 #   make RUN=runs/x TASK=pour_tea all  capture a simulated task into runs/x when it has no observation, run all
@@ -16,8 +17,9 @@ RUN ?= runs/demo
 TASK ?=
 SEED ?= 0
 ARGS ?=
-DEMO_FIXTURE ?= fixtures/sim_pick_cup_on_dish_s0
-DEMO_TO ?= canonicalize
+DEMO_TASK ?= pick_cup_on_dish
+DEMO_SEED ?= 0
+DEMO_SIZE ?= 320x240
 STAGES := segment mesh canonicalize primitives rrc solve execute
 S := $(RUN)/.stamps
 export MUJOCO_GL ?= egl
@@ -41,11 +43,12 @@ $(VENV)/.installed: pyproject.toml
 
 demo: setup
 	@rm -rf runs/demo
-	$(OMNI) run $(DEMO_FIXTURE) --out runs/demo --to $(DEMO_TO)
-	$(OMNI) validate runs/demo
-	$(OMNI) status runs/demo
-	@echo
-	@echo "demo results: runs/demo (artifacts per stage; recording: runs/demo/recording.rrd, open with 'rerun runs/demo/recording.rrd' or 'omnimanip view runs/demo')"
+	$(OMNI) sim capture $(DEMO_TASK) --seed $(DEMO_SEED) --size $(DEMO_SIZE) --out runs/demo
+	@$(OMNI) run runs/demo; status=$$?; \
+	  $(OMNI) status runs/demo; \
+	  echo; \
+	  echo "demo results: runs/demo (artifacts per stage; recording: runs/demo/recording.rrd, open with 'rerun runs/demo/recording.rrd' or 'omnimanip view runs/demo')"; \
+	  exit $$status
 
 test: setup
 	$(BIN)/python -m pytest -q

@@ -75,9 +75,25 @@ def _run_stages(run_dir: Path, stages: list[str], config_file: Path | None, over
                                           record=_record_if_enabled)
     except ArtifactError as e:
         _fail(e)
+    if any(r.stage == "execute" and r.outcome != "up_to_date" for r in results):
+        _print_execution(run)
     failed = [r for r in results if r.outcome == "failed"]
     if failed:
         raise typer.Exit(code=failed[0].exit_code or 1)
+
+
+def _print_execution(run: RunDir) -> None:
+    from omnimanip_cli.artifacts.models import ExecutionArtifact
+    from omnimanip_cli.artifacts.store import read_artifact
+
+    path = run.stage_dir("execute") / "execution.json"
+    if not path.is_file():
+        return
+    ex = read_artifact(path, ExecutionArtifact)
+    verdict = {True: "SUCCESS", False: "FAILURE", None: "not judged"}[ex.success]
+    stages = ", ".join(f"{s.stage_index} {s.action} {s.outcome}" for s in ex.stages)
+    typer.echo(f"execution: {verdict} (judged by {ex.judged_by}; stages: {stages}; {ex.replans} re-plans, "
+               f"{ex.resolves} re-targets; {ex.sim_seconds or 0:.1f} s simulated in {ex.seconds:.1f} s)")
 
 
 @app.command()

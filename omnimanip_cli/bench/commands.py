@@ -6,17 +6,101 @@ given); subcommands measure one part (``bench solve``) or rebuild a report (``be
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+from typing import Any
+
 import typer
 
 bench_app = typer.Typer(help="Benchmarks: end-to-end trials in the simulated suite, the solver, reports.",
                         invoke_without_command=True)
 
 
+def print_report(result: dict[str, Any]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"end-to-end, elevation {result['settings']['elevation']:g} deg, seeds "
+                        f"{result['settings']['seeds'][0]}-{result['settings']['seeds'][-1]}")
+    for col in ("task", "success", "failures (stage: count)", "plan s", "exec s", "re-plans", "track mm"):
+        table.add_column(col)
+    rows = [*result["per_task"].items(), *result["groups"].items(), ("overall", result["overall"])]
+    for name, s in rows:
+        fails = ", ".join(f"{stage}: {f['count']}" for stage, f in s["failures"].items()) or "-"
+        plan = s["planning_seconds"]["median"] if s["planning_seconds"] else None
+        exe = s["execution_seconds"]["median"] if s["execution_seconds"] else None
+        table.add_row(name, f"{s['successes']}/{s['trials']}", fails, "-" if plan is None else f"{plan:.1f}",
+                      "-" if exe is None else f"{exe:.1f}", str(s["replans"]),
+                      "-" if s["tracking_error_mm"] is None else f"{s['tracking_error_mm']:.1f}",
+                      style="bold" if name in ("overall", "rigid", "articulated") else None)
+    Console(width=160).print(table)
+
+
 @bench_app.callback()
-def trials(ctx: typer.Context) -> None:
+def trials(
+    ctx: typer.Context,
+    tasks: str = typer.Option("all", "--tasks", help="all, or task ids separated by commas"),
+    trials_: int = typer.Option(10, "--trials", min=1, help="trials (seeds) per task"),
+    seed_start: int = typer.Option(10000, "--seed-start", help="first seed (reporting seeds are 10000-10999)"),
+    elevation: float = typer.Option(45.0, "--elevation", help="third-person camera elevation, degrees"),
+    size: str = typer.Option("320x240", "--size", help="image size WIDTHxHEIGHT"),
+    config: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
+    set_: list[str] = typer.Option([], "--set", help="config override section.key=value (repeatable)"),
+    out: Path = typer.Option(Path("runs/bench"), "--out", help="run directories go to OUT/<task>/seed_<seed>"),
+    json_path: Path | None = typer.Option(None, "--json", help="write the report here (rewritten after each trial)"),
+) -> None:
     """End-to-end trials: a capture, all seven stages and the execution per trial."""
     if ctx.invoked_subcommand is not None:
         return
-    typer.echo("error: the end-to-end trial loop is not built yet (omnimanip bench); see the execute issue",
-               err=True)
-    raise typer.Exit(1)
+    from omnimanip_cli.bench.trials import run_bench
+    from omnimanip_cli.config import resolve_config
+    from omnimanip_cli.errors import ArtifactError
+    from omnimanip_cli.sim.cameras import parse_size
+    from omnimanip_cli.sim.errors import SimConfigError
+    from omnimanip_cli.sim.tasks import task_ids
+
+    known = task_ids()
+    chosen = known if tasks == "all" else [t.strip() for t in tasks.split(",") if t.strip()]
+    unknown = [t for t in chosen if t not in known]
+    if unknown:
+        raise typer.BadParameter(f"unknown task(s) {', '.join(unknown)}; known: {', '.join(known)}",
+                                 param_hint="--tasks")
+    if not 0.0 <= elevation <= 90.0:
+        raise typer.BadParameter(f"{elevation} deg is outside 0..90", param_hint="--elevation")
+    try:
+        image_size = parse_size(size)
+        cfg = resolve_config(config, set_)
+    except SimConfigError as e:
+        raise typer.BadParameter(str(e), param_hint="--size") from e
+    except ArtifactError as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
+    seeds = range(seed_start, seed_start + trials_)
+    total = len(chosen) * trials_
+    interactive = sys.stderr.isatty()
+
+    def line(r) -> str:  # type: ignore[no-untyped-def]
+        verdict = "success" if r.success else f"failure at {r.failed_stage}: {r.reason}"
+        return (f"{r.task} seed {r.seed}: {verdict} (plan {r.planning_seconds:.1f} s, "
+                f"execute {r.execution_seconds:.1f} s)")
+
+    if interactive:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      transient=False) as bar:
+            job = bar.add_task("bench", total=total)
+
+            def on_trial(r) -> None:  # type: ignore[no-untyped-def]
+                bar.console.print(line(r))
+                bar.advance(job)
+
+            result = run_bench(chosen, seeds, out, cfg, elevation=elevation, image_size=image_size,
+                               json_path=json_path, on_trial=on_trial,
+                               progress=lambda m: bar.update(job, description=m[:60]))
+    else:
+        result = run_bench(chosen, seeds, out, cfg, elevation=elevation, image_size=image_size, json_path=json_path,
+                           on_trial=lambda r: typer.echo(line(r)))
+    print_report(result)
+    if json_path is not None:
+        typer.echo(f"wrote {json_path}")

@@ -345,9 +345,10 @@ class Executor:
                 and opening <= self.config.empty_opening:
             held, self._held = self._held, None
             raise StageCheckFailed(f"{held} left the gripper (the fingers closed to {opening:.3f})")
-        if self._tracker is not None and env.time >= self._next_track - 1e-9:
-            self._next_track = env.time + 1.0 / self.config.tracking.rate_hz
-            self._track(T_tcp, opening)
+        if self._tracker is not None:  # camera images for the log come from the tracker's observations
+            if env.time >= self._next_track - 1e-9:
+                self._next_track = env.time + 1.0 / self.config.tracking.rate_hz
+                self._track(T_tcp, opening)
         else:
             self._observe_frame()
 

@@ -216,6 +216,7 @@ class PoseTracker:
         sel = points[_inside(points, T, m.lo - margin, m.hi + margin)]
         if len(sel) == 0:
             return sel
+        sel = sel[voxel_downsample(sel, self.config.voxel)]
         local = _to_local(sel, T)
         mine, _ = m.tree.query(local)
         keep = np.ones(len(sel), bool)
@@ -229,8 +230,7 @@ class PoseTracker:
             theirs, _ = om.tree.query(_to_local(sel[near], To))
             idx = np.flatnonzero(near)
             keep[idx[theirs < mine[near]]] = False
-        sel = sel[keep]
-        return sel[voxel_downsample(sel, self.config.voxel)] if len(sel) else sel
+        return sel[keep]
 
     def _translate(self, name: str, points: np.ndarray, T_init: np.ndarray, planar: bool, steps: int = 8
                    ) -> np.ndarray:
