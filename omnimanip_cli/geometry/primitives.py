@@ -1,0 +1,489 @@
+"""Interaction point candidates of one object, computed on its canonical mesh (paper 3.2, geometric side).
+
+Every candidate is a point in the object's canonical frame (z up from the support plane, origin at the
+bottom centre) with a kind, a descriptive name, tags and the geometric evidence behind it. The sign of
+canonical +x is not trusted: ends are told apart by what the geometry shows (which end is thinner, which
+side carries a thin part, which part rises), never by the axis sign.
+
+Parts found:
+- a protrusion: a thin part off the main body, seen from above (morphological opening of the footprint):
+  a handle (a loop or a bar, not rising) or a spout (rising outwards, tip high);
+- a top part: a narrower layer on top of the body (a lid, a knob, a button's cap);
+- a panel: a tall thin plate above a low base (a laptop's lid), with its hinge line where it meets the base;
+- the two ends of an elongated object (a pen, a stem, a hammer), thin and thick where they differ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+import trimesh
+
+from omnimanip_cli.geometry.errors import DegenerateGeometryError
+
+SAMPLES = 5000
+ELONGATED = 2.2  # long / short footprint side from which an object is a stick with two ends
+ENDS_ALIKE = 1.3  # thickness ratio below which the two ends of a stick cannot be told apart
+TOP_BAND = 0.008  # m: the top surface of an object is this thick
+MIN_PROTRUSION_AREA = 2.0e-4  # m^2 seen from above (2 cm^2)
+DEBUG = False  # print each part found (development aid)
+
+
+@dataclass
+class PointCandidate:
+    kind: str  # one of artifacts.models.PointKind
+    name: str  # unique within the object: 'handle', 'tip_thin', 'rim_1', ...
+    p: np.ndarray  # (3,) canonical frame
+    why: str
+    tags: frozenset[str] = frozenset()
+    normal: np.ndarray | None = None  # outward direction at the point (canonical), where one is meaningful
+    flagged: str | None = None
+
+
+@dataclass
+class Hinge:
+    """A rotation axis estimated from the geometry (canonical frame) and the part's current opening angle."""
+
+    origin: np.ndarray
+    axis: np.ndarray
+    opening_deg: float
+    closing_sense: float  # +1 or -1: the sign of a rotation about ``axis`` that closes the part
+    why: str
+
+
+@dataclass
+class ObjectParts:
+    """Everything the candidates were computed from, kept for constraints (motions need normals and hinges)."""
+
+    samples: np.ndarray
+    extents: np.ndarray
+    candidates: list[PointCandidate] = field(default_factory=list)
+    long_axis: np.ndarray | None = None  # canonical unit vector along a stick, from the thin to the thick end
+    front: np.ndarray | None = None  # outward normal of the side that carries a handle (canonical)
+    front_depth: float | None = None  # the body's depth along ``front``, m
+    protrusion_depth: float | None = None  # how far a part sticks out ahead of the body's front face, m
+    hinge: Hinge | None = None
+    notes: list[str] = field(default_factory=list)
+
+    def get(self, name: str) -> PointCandidate | None:
+        return next((c for c in self.candidates if c.name == name), None)
+
+
+def _grid(xy: np.ndarray, px: float, pad: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    lo = xy.min(axis=0) - pad * px
+    ij = np.floor((xy - lo) / px).astype(int)
+    shape = ij.max(axis=0) + pad + 1
+    occ = np.zeros((int(shape[1]), int(shape[0])), np.uint8)
+    occ[ij[:, 1], ij[:, 0]] = 1
+    return occ, lo
+
+
+def _fill(occ: np.ndarray) -> np.ndarray:
+    """Close pinholes between samples and fill enclosed holes (seen from above, a cup is a disc)."""
+    occ = cv2.morphologyEx(occ, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
+    flood = occ.copy()
+    h, w = occ.shape
+    mask = np.zeros((h + 2, w + 2), np.uint8)
+    cv2.floodFill(flood, mask, (0, 0), 1)
+    return occ | (1 - flood)
+
+
+def _disk(radius_px: int) -> np.ndarray:
+    r = max(1, radius_px)
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+
+
+def _pixels_of(xy: np.ndarray, lo: np.ndarray, px: float, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    ij = np.floor((xy - lo) / px).astype(int)
+    ij[:, 0] = np.clip(ij[:, 0], 0, shape[1] - 1)
+    ij[:, 1] = np.clip(ij[:, 1], 0, shape[0] - 1)
+    return ij[:, 1], ij[:, 0]
+
+
+def _has_hole(points_2d: np.ndarray, px: float) -> bool:
+    """Whether points in a plane enclose an empty region (a loop handle seen from the side)."""
+    if len(points_2d) < 20:
+        return False
+    occ, _ = _grid(points_2d, px)
+    occ = cv2.morphologyEx(occ, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
+    flood = occ.copy()
+    mask = np.zeros((occ.shape[0] + 2, occ.shape[1] + 2), np.uint8)
+    cv2.floodFill(flood, mask, (0, 0), 1)
+    holes = int((1 - flood).sum())
+    return holes * px * px >= 4.0e-5  # 0.4 cm^2 of enclosed free space
+
+
+def _band_centroid(s: np.ndarray, u: np.ndarray, width: float, sign: float) -> tuple[np.ndarray, np.ndarray]:
+    """Samples within ``width`` of the extreme of s.u on the ``sign`` side, and their extreme point."""
+    t = sign * (s @ u)
+    band = s[t >= t.max() - width]
+    tip = band.mean(axis=0)
+    tip = tip + (t.max() - sign * (tip @ u)) * sign * u  # pushed out to the extreme along u
+    return band, tip
+
+
+def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
+    """The two ends of an elongated object: thin and thick told apart by the cross-section near each end."""
+    length = float(np.ptp(s @ axis))
+    width = max(0.15 * length, 0.01)
+    other = np.array([-axis[1], axis[0], 0.0])
+    ends = []
+    for sign in (1.0, -1.0):
+        band, tip = _band_centroid(s, axis, width, sign)
+        thickness = max(float(np.ptp(band @ other)), float(np.ptp(band[:, 2])))
+        ends.append((sign, band, tip, thickness))
+    (s1, b1, t1, th1), (s2, b2, t2, th2) = ends
+    ratio = max(th1, th2) / max(min(th1, th2), 1e-4)
+    if ratio >= ENDS_ALIKE:
+        thin, thick = (ends[0], ends[1]) if th1 < th2 else (ends[1], ends[0])
+        why = f"stick {100 * length:.1f} cm long; its ends are {100 * thin[3]:.1f} and {100 * thick[3]:.1f} cm thick"
+        parts.long_axis = thick[0] * axis
+        parts.candidates.append(PointCandidate("tip", "tip_thin", thin[2], f"{why}: the thinner end",
+                                               frozenset({"thin_end", "stick_end"}), -parts.long_axis))
+        parts.candidates.append(PointCandidate("tip", "tip_thick", thick[2], f"{why}: the thicker end",
+                                               frozenset({"thick_end", "stick_end", "head"}), parts.long_axis))
+        face = thick[1].mean(axis=0)
+        face[2] = float(s[:, 2].min())
+        parts.candidates.append(PointCandidate("part", "head_bottom", face, f"{why}: the bottom face of the "
+                                               "thicker end (a head's striking face)",
+                                               frozenset({"head", "striking_face"}), np.array([0.0, 0.0, -1.0])))
+        # the thin part's grasp point: a quarter of the way from where the thick end begins to the thin tip
+        t = s @ parts.long_axis
+        thick_start = float(t.max()) - _thick_extent(s, parts.long_axis, thin[3])
+        grip_t = thick_start - 0.25 * (thick_start - float(t.min()))
+        near = s[np.abs(t - grip_t) < 0.01]
+        grip = near.mean(axis=0) if len(near) else 0.5 * (thin[2] + thick[2])
+        grip[2] = float(np.median(near[:, 2])) if len(near) else grip[2]
+        parts.candidates.append(PointCandidate("handle", "handle", grip, f"{why}: on the thin part, a quarter of "
+                                               "its length from the thick end", frozenset({"handle", "stick"})))
+    else:
+        why = (f"stick {100 * length:.1f} cm long; its ends look alike ({100 * th1:.1f} and {100 * th2:.1f} cm "
+               "thick)")
+        parts.long_axis = axis
+        for name, tip in (("tip_a", t1), ("tip_b", t2)):
+            parts.candidates.append(PointCandidate("tip", name, tip, why, frozenset({"stick_end", "ends_alike"}),
+                                                   None, flagged="ends alike: either may be meant"))
+
+
+def _thick_extent(s: np.ndarray, axis: np.ndarray, thin_thickness: float) -> float:
+    """How far from the thick extreme the cross-section stays clearly thicker than the thin end."""
+    t = s @ axis
+    other = np.array([-axis[1], axis[0], 0.0])
+    top = float(t.max())
+    step = 0.005
+    depth = step
+    while depth < np.ptp(t):
+        sl = s[(t <= top - depth + step) & (t > top - depth)]
+        if len(sl) >= 5 and max(np.ptp(sl @ other), np.ptp(sl[:, 2])) < 1.3 * thin_thickness:
+            return depth
+        depth += step
+    return 0.5 * float(np.ptp(t))
+
+
+def _clusters(points: np.ndarray, eps: float) -> list[np.ndarray]:
+    """Index arrays of the eps-connected clusters of ``points``."""
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    if len(points) == 0:
+        return []
+    pairs = cKDTree(points).query_pairs(eps, output_type="ndarray")
+    import scipy.sparse as sp
+
+    graph = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(points), len(points)))
+    n, labels = connected_components(graph, directed=False)
+    return [np.flatnonzero(labels == k) for k in range(n)]
+
+
+def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Which samples belong to the main body (not to a part narrower than it) and its centre, and the radius
+    of the disc that told them apart: seen from above, a morphological opening with a disc a third of the
+    body's width keeps the body and drops the parts (a handle, a spout, a bar)."""
+    px = max(0.0025, float(max(extents[:2])) / 160.0)
+    occ, lo = _grid(s[:, :2], px)
+    occ = _fill(occ)
+    radius = int(round(np.clip(0.3 * short, 0.01, 0.035) / px))
+    body = cv2.morphologyEx(occ, cv2.MORPH_OPEN, _disk(radius))
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(body, connectivity=8)
+    rows, cols = _pixels_of(s[:, :2], lo, px, occ.shape)
+    if n <= 1:
+        return np.ones(len(s), bool), s[:, :2].mean(axis=0), radius * px
+    keep = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    on_body = lab[rows, cols] == keep
+    center = s[on_body, :2].mean(axis=0)
+    return on_body, center, radius * px
+
+
+def _protrusions(parts: ObjectParts, s: np.ndarray, short: float) -> None:
+    """Parts off the main body: handles (loops, bars) and spouts (rising outwards, tip high)."""
+    on_body, center, disc = _body(s, short, parts.extents)
+    body_pts = s[on_body]
+    if len(body_pts) < 20:
+        return
+    body_top = float(body_pts[:, 2].max())
+    found: list[PointCandidate] = []
+    found_parts: list[tuple[float, float, bool]] = []  # median height, width, loop
+    tips: list[np.ndarray] = []
+    for idx in _clusters(s[~on_body], 0.012):
+        pts = s[~on_body][idx]
+        if len(pts) < 15:
+            continue
+        u2 = pts[:, :2].mean(axis=0) - center
+        if np.linalg.norm(u2) < 1e-6:
+            continue
+        u2 /= np.linalg.norm(u2)
+        u = np.array([u2[0], u2[1], 0.0])
+        body_reach = float(np.max(body_pts[:, :2] @ u2))
+        t = pts[:, :2] @ u2
+        reach = float(t.max()) - body_reach
+        if reach < max(0.015, 0.5 * disc):
+            continue  # a corner the opening rounded off, or a sliver along the body's edge
+        zspan = float(np.ptp(pts[:, 2]))
+        # rising: the outer third of the part (away from the body) sits higher than its inner third
+        t_lo, t_hi = np.percentile(t, [33, 67])
+        rise = float(pts[t >= t_hi, 2].mean() - pts[t <= t_lo, 2].mean())
+        side = np.stack([t, pts[:, 2]], axis=1)
+        # the part seen from the side with the body wall it attaches to: a loop encloses free space
+        wall = body_pts[np.abs(body_pts[:, :2] @ u2 - body_reach) < 0.01]
+        side_all = np.concatenate([side, np.stack([wall[:, :2] @ u2, wall[:, 2]], axis=1)]) if len(wall) else side
+        loop = _has_hole(side_all, 0.003)
+        perp = np.array([-u2[1], u2[0]])
+        width = float(np.ptp(pts[:, :2] @ perp))
+        outer = pts[t >= t.max() - 0.012]
+        tip_high = pts[np.argmax(t + 0.5 * pts[:, 2])]
+        if DEBUG:
+            print(f"  component reach={reach:.3f} zspan={zspan:.3f} rise={rise:.3f} loop={loop} width={width:.3f} "
+                  f"zpct={np.round(np.percentile(pts[:, 2], [5, 50, 95]), 3)} "
+                  f"tip={np.round(tip_high, 3)} body_top={body_top:.3f} n={len(pts)}")
+        found_parts.append((float(np.median(pts[:, 2])), width, loop))
+        tips.append(tip_high)
+        if rise > max(0.01, 0.25 * zspan) and not loop and float(tip_high[2]) > 0.5 * body_top:
+            why = (f"a part sticking {100 * reach:.1f} cm out of the body, rising outwards ({100 * rise:.1f} cm), "
+                   f"its tip {100 * tip_high[2]:.1f} cm high: a spout")
+            found.append(PointCandidate("tip", "spout_tip", tip_high, why, frozenset({"spout", "protrusion"}), u))
+        else:
+            shape = "a loop" if loop else "a bar"
+            grip = outer.mean(axis=0)
+            why = (f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, {shape}, "
+                   f"not rising outwards ({100 * rise:.1f} cm): a handle")
+            found.append(PointCandidate("handle", "handle", grip, why,
+                                        frozenset({"handle", "protrusion", "loop" if loop else "bar"}), u))
+    # two handle-like parts on opposite sides of a body: the one sitting higher (or wider), if it is no loop,
+    # is a spout (a teapot's spout leaves the body high up; its handle hangs lower)
+    handles = [i for i, c in enumerate(found) if c.kind == "handle"]
+    if len(handles) == 2 and not any(c.kind == "tip" for c in found):
+        i, j = handles
+        ni, nj = found[i].normal, found[j].normal
+        if ni is not None and nj is not None and float(ni @ nj) < -0.5:
+            (zi, wi, _li), (zj, wj, _lj) = found_parts[i], found_parts[j]
+            higher = i if zi > zj else j
+            wider = i if wi > wj else j
+            dz, ratio = abs(zi - zj), max(wi, wj) / max(min(wi, wj), 1e-4)
+            spout = higher if dz >= 0.01 else (wider if ratio >= 1.3 else None)
+            if spout is not None and not found_parts[spout][2]:
+                c = found[spout]
+                found[spout] = PointCandidate(
+                    "tip", "spout_tip", tips[spout], f"{c.why.split(': a handle')[0]}; opposite another part and "
+                    f"{100 * dz:.1f} cm higher, {ratio:.1f} times as wide: a spout", frozenset({"spout", "protrusion"}),
+                    c.normal)
+    # the largest of each kind keeps the plain name
+    for kind_name in ("handle", "spout_tip"):
+        same = [c for c in found if c.name == kind_name]
+        same.sort(key=lambda c: -np.linalg.norm(c.p[:2] - center))
+        for i, c in enumerate(same[1:], start=2):
+            c.name = f"{kind_name}_{i}"
+    parts.candidates.extend(found)
+    handle = next((c for c in found if c.name == "handle"), None)
+    if handle is not None:
+        front = handle.normal
+        assert front is not None
+        t = body_pts @ front
+        face_pts = body_pts[t >= t.max() - 0.01]
+        face = face_pts.mean(axis=0)
+        face[2] = float(handle.p[2])
+        parts.front = front
+        parts.front_depth = float(np.ptp(t))
+        parts.protrusion_depth = _protrusion_depth(body_pts, front)
+        parts.candidates.append(PointCandidate(
+            "front_face", "front_face", face, f"the body's face on the side that carries the handle "
+            f"({100 * parts.front_depth:.1f} cm deep along it)", frozenset({"front"}), front))
+
+
+def _protrusion_depth(body_pts: np.ndarray, front: np.ndarray) -> float:
+    """How far a lower part (an open drawer) sticks out ahead of the body's full-height front: scanning from
+    the back towards the front, the body ends where its top drops by more than 15 percent of its height."""
+    t = body_pts @ front
+    top = float(body_pts[:, 2].max())
+    lo, hi = float(t.min()), float(t.max())
+    step = 0.005
+    edges = np.arange(lo, hi + step, step)
+    full_front = lo
+    for a in edges:
+        sl = body_pts[(t >= a) & (t < a + step)]
+        if len(sl) >= 3 and float(sl[:, 2].max()) >= 0.85 * top:
+            full_front = a + step
+    return max(0.0, hi - full_front)
+
+
+def _top_part(parts: ObjectParts, s: np.ndarray) -> None:
+    """A narrower layer on top of the body (a lid, a knob, a cap): where the footprint steps in."""
+    z = s[:, 2]
+    height = float(np.ptp(z))
+    if height < 0.01:
+        return
+    zmin = float(z.min())
+    levels = np.linspace(zmin + 0.1 * height, zmin + 0.97 * height, 18)
+    center = s[:, :2].mean(axis=0)
+    radius = []
+    for lv in levels:
+        sl = s[np.abs(z - lv) < max(0.02 * height, 0.002)]
+        radius.append(np.percentile(np.linalg.norm(sl[:, :2] - center, axis=1), 90) if len(sl) >= 8 else np.nan)
+    radius = np.asarray(radius)
+    if np.all(np.isnan(radius)):
+        return
+    body_r = float(np.nanmax(radius[: len(radius) // 2 + 1]))
+    top_r = radius[-1]
+    if not np.isfinite(top_r) or top_r > 0.8 * body_r:
+        return
+    # the step: the highest level still as wide as most of the body
+    wide = np.flatnonzero(radius >= 0.85 * body_r)
+    if len(wide) == 0:
+        return
+    step_z = float(levels[wide[-1]])
+    top = s[z > step_z + 0.002]
+    if len(top) < 10:
+        return
+    c = top.mean(axis=0)
+    mid = np.array([c[0], c[1], 0.5 * (step_z + float(z.max()))])
+    why = (f"the top {100 * (z.max() - step_z):.1f} cm are narrower ({100 * top_r:.1f} cm against "
+           f"{100 * body_r:.1f} cm across the body): a lid, knob or cap")
+    parts.candidates.append(PointCandidate("part", "top_part", mid, why, frozenset({"lid", "knob", "cap", "top"})))
+
+
+def _panel(parts: ObjectParts, s: np.ndarray) -> None:
+    """A tall thin plate above a low base (a laptop's lid): its plane, its hinge line and its free edge."""
+    z = s[:, 2]
+    height = float(np.ptp(z))
+    px = max(0.004, float(max(parts.extents[:2])) / 100.0)
+    occ, lo = _grid(s[:, :2], px)
+    rows, cols = _pixels_of(s[:, :2], lo, px, occ.shape)
+    top = np.zeros(occ.shape)
+    np.maximum.at(top, (rows, cols), z - z.min())
+    seen = top[occ > 0]
+    base_h = float(np.percentile(seen, 40))
+    if base_h <= 0 or height < 3.0 * base_h or height < 0.06:
+        return
+    upper = s[z > z.min() + base_h + 0.3 * (height - base_h)]
+    if len(upper) < 50:
+        return
+    centroid = upper.mean(axis=0)
+    _, sv, vt = np.linalg.svd(upper - centroid, full_matrices=False)
+    normal = vt[2]
+    thickness = float(np.ptp((upper - centroid) @ normal))
+    if thickness > 0.25 * height or abs(normal[2]) > 0.75:
+        return  # not a plate, or a plate lying flat (part of the base)
+    hinge_axis = np.cross(normal, [0.0, 0.0, 1.0])
+    hinge_axis /= np.linalg.norm(hinge_axis)
+    base_top = float(z.min()) + base_h
+    # the plate's line on the base: its lowest points
+    plate = s[np.abs((s - centroid) @ normal) < max(thickness, 0.01)]
+    low = plate[plate[:, 2] < base_top + 0.02]
+    if len(low) < 5:
+        low = plate[plate[:, 2] <= np.percentile(plate[:, 2], 5)]
+    origin = low.mean(axis=0)
+    origin[2] = base_top
+    # along the plate, up from the hinge, and the opening angle from the base (0 = lying on the base)
+    up_dir = np.cross(hinge_axis, normal)
+    if up_dir[2] < 0:
+        up_dir = -up_dir
+    base_pts = s[z < base_top + 0.005]
+    to_base = base_pts[:, :2].mean(axis=0) - origin[:2]
+    to_base = np.append(to_base / max(np.linalg.norm(to_base), 1e-9), 0.0)
+    opening = float(np.degrees(np.arccos(np.clip(up_dir @ to_base, -1.0, 1.0))))
+    # the rotation about +hinge_axis that turns up_dir towards the base closes the part
+    closing = float(np.sign(np.cross(up_dir, to_base) @ hinge_axis)) or 1.0
+    parts.hinge = Hinge(origin, hinge_axis, opening, closing,
+                        f"a plate {100 * (height - base_h):.1f} cm tall, {100 * thickness:.1f} cm thick, above a "
+                        f"{100 * base_h:.1f} cm base, at {opening:.0f} deg from it; the hinge where it meets the base")
+    free = plate[plate[:, 2] >= plate[:, 2].max() - 0.01].mean(axis=0)
+    # outer face: the side facing away from the base
+    outward = -to_base - (-to_base @ up_dir) * up_dir
+    outward /= max(np.linalg.norm(outward), 1e-9)
+    push = origin + 0.85 * (free - origin)
+    parts.candidates.append(PointCandidate("part", "panel_edge", free, f"{parts.hinge.why}: its free edge",
+                                           frozenset({"lid", "panel", "edge", "door"}), outward))
+    parts.candidates.append(PointCandidate("part", "panel_push", push, f"{parts.hinge.why}: on its outer face "
+                                           "near the free edge", frozenset({"lid", "panel", "door", "push"}),
+                                           outward))
+
+
+def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | None, seed: int = 0) -> ObjectParts:
+    """Candidates of one object from its canonical mesh (vertices in the canonical frame)."""
+    if len(vertices) < 4 or len(faces) < 4:
+        raise DegenerateGeometryError(f"mesh has {len(vertices)} vertices and {len(faces)} faces: no candidates")
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    s, _ = trimesh.sample.sample_surface(mesh, SAMPLES, seed=seed)
+    s = np.asarray(s, float)
+    lo, hi = s.min(axis=0), s.max(axis=0)
+    extents = hi - lo
+    parts = ObjectParts(samples=s, extents=extents)
+    if float(np.max(extents)) < 0.005:
+        raise DegenerateGeometryError(f"object is {100 * np.max(extents):.2f} cm across: too small for candidates")
+    mid = 0.5 * (lo + hi)
+    C = parts.candidates
+    C.append(PointCandidate("centroid", "centroid", np.array([mid[0], mid[1], mid[2]]), "the bounding box centre"))
+    bottom = s[s[:, 2] <= lo[2] + TOP_BAND]
+    bc = bottom.mean(axis=0) if len(bottom) else mid
+    C.append(PointCandidate("bottom_center", "bottom_center", np.array([bc[0], bc[1], lo[2]]),
+                            "centre of the lowest surface", normal=np.array([0.0, 0.0, -1.0])))
+    top = s[s[:, 2] >= hi[2] - TOP_BAND]
+    tc = top.mean(axis=0)
+    C.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], hi[2]]),
+                            "centre of the highest surface", normal=np.array([0.0, 0.0, 1.0])))
+    horizontal = [np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])]
+    for axis, name in zip(horizontal, ("x", "y")):
+        for sign, sname in ((1.0, "+"), (-1.0, "-")):
+            _, tip = _band_centroid(s, axis, max(0.1 * float(np.ptp(s @ axis)), 0.005), sign)
+            C.append(PointCandidate("axis_end", f"end_{sname}{name}", tip, f"the extreme along {sname}{name}",
+                                    normal=sign * axis))
+    long_i = int(np.argmax(extents[:2]))
+    short = float(min(extents[0], extents[1]))
+    if extents[long_i] >= ELONGATED * max(short, 1e-4):
+        _stick(parts, s, horizontal[long_i])
+    else:
+        _protrusions(parts, s, short)
+        _top_part(parts, s)
+        _panel(parts, s)
+    if open_top or (open_top is None and _looks_open(s)):
+        _opening(parts, s)
+    return parts
+
+
+def _looks_open(s: np.ndarray) -> bool:
+    """A cavity open at the top: inside the top rim the surface lies well below it."""
+    hi = float(s[:, 2].max())
+    height = float(np.ptp(s[:, 2]))
+    rim = s[s[:, 2] >= hi - TOP_BAND]
+    c = rim[:, :2].mean(axis=0)
+    r_rim = float(np.median(np.linalg.norm(rim[:, :2] - c, axis=1)))
+    inner = s[np.linalg.norm(s[:, :2] - c, axis=1) < 0.5 * r_rim]
+    if len(inner) < 10 or r_rim < 0.01:
+        return False
+    return float(inner[:, 2].max()) < hi - 0.3 * height
+
+
+def _opening(parts: ObjectParts, s: np.ndarray) -> None:
+    """The centre of a top opening and four rim points."""
+    hi = float(s[:, 2].max())
+    rim = s[s[:, 2] >= hi - TOP_BAND]
+    c = rim[:, :2].mean(axis=0)
+    r = float(np.median(np.linalg.norm(rim[:, :2] - c, axis=1)))
+    why = f"an opening {100 * 2 * r:.1f} cm across at the top ({100 * hi:.1f} cm high)"
+    parts.candidates.append(PointCandidate("opening_center", "opening_center", np.array([c[0], c[1], hi]), why,
+                                           frozenset({"opening"}), np.array([0.0, 0.0, 1.0])))
+    for i, ang in enumerate((0.0, 0.5 * np.pi, np.pi, 1.5 * np.pi)):
+        d = np.array([np.cos(ang), np.sin(ang)])
+        parts.candidates.append(PointCandidate("rim", f"rim_{i + 1}", np.array([*(c + r * d), hi]), f"{why}: its rim",
+                                               frozenset({"rim"}), np.array([d[0], d[1], 0.0])))
