@@ -92,7 +92,8 @@ class PerceivedScene:
     def _xml(self, width: int, height: int) -> str:
         assets, bodies = [], []
         for i, o in enumerate(self.objects):
-            assets.append(f'<mesh name="m{i}" vertex="{fmt(o.vertices)}" face="{" ".join(map(str, o.faces.ravel()))}"/>')
+            face = " ".join(map(str, o.faces.ravel()))
+            assets.append(f'<mesh name="m{i}" vertex="{fmt(o.vertices)}" face="{face}"/>')
             q = quat_from_matrix(o.T[:3, :3])
             bodies.append(f'<body name="b{i}" pos="{fmt(o.T[:3, 3])}" quat="{fmt(q)}">'
                           f'<geom type="mesh" mesh="m{i}" rgba="{fmt(o.rgb)} 1" contype="0" conaffinity="0"/></body>')
