@@ -23,6 +23,8 @@ from omnimanip_cli.reasoning.types import (
     DecomposeRequest,
     GroundPointsAnswer,
     GroundPointsRequest,
+    ProposeConstraintsAnswer,
+    ProposeConstraintsRequest,
     ReasonerAnswer,
     ReasonerRequest,
 )
@@ -46,6 +48,10 @@ class Reasoner(abc.ABC):
     @abc.abstractmethod
     def caption_directions(self, request: CaptionDirectionsRequest) -> CaptionDirectionsAnswer:
         """Caption each drawn principal axis and score each caption's relevance to the stage."""
+
+    @abc.abstractmethod
+    def propose_constraints(self, request: ProposeConstraintsRequest) -> ProposeConstraintsAnswer:
+        """Pair the stage's points and directions into an ordered list of constraints (d and theta chosen)."""
 
     @abc.abstractmethod
     def check_constraint(self, request: CheckConstraintRequest) -> CheckConstraintAnswer:
@@ -105,6 +111,9 @@ class CachedReasoner(Reasoner):
 
     def caption_directions(self, request: CaptionDirectionsRequest) -> CaptionDirectionsAnswer:
         return self._ask(request, CaptionDirectionsAnswer)
+
+    def propose_constraints(self, request: ProposeConstraintsRequest) -> ProposeConstraintsAnswer:
+        return self._ask(request, ProposeConstraintsAnswer)
 
     def check_constraint(self, request: CheckConstraintRequest) -> CheckConstraintAnswer:
         return self._ask(request, CheckConstraintAnswer)

@@ -19,8 +19,9 @@ from omnimanip_cli.reasoning.types import ReasonerRequest, answer_schema
 # The prompt version each question is asked with (pinned: a new file does not change old runs).
 PROMPT_VERSIONS: dict[str, int] = {
     "decompose": 1,
-    "ground_points": 1,
-    "caption_directions": 1,
+    "ground_points": 2,
+    "caption_directions": 2,
+    "propose_constraints": 1,
     "check_constraint": 1,
 }
 USER_SEPARATOR = "=== user ==="

@@ -16,7 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from omnimanip_cli.artifacts.models import Action
 
-Question = Literal["decompose", "ground_points", "caption_directions", "check_constraint"]
+Question = Literal["decompose", "ground_points", "caption_directions", "propose_constraints", "check_constraint"]
 
 
 class _Strict(BaseModel):
@@ -78,22 +78,40 @@ class GridSpec(_Strict):
     cols: int = Field(ge=1)
 
 
+class PointCandidateRef(_Strict):
+    """A geometric point candidate as the reasoner sees it: what it is and which grid cell holds it per view."""
+
+    id: str
+    kind: str
+    name: str
+    tags: list[str] = Field(default_factory=list)
+    why: str = ""
+    visible: bool
+    cells: dict[str, str] = Field(default_factory=dict, description="view name -> grid cell holding the point")
+
+
 class GroundPointsRequest(ReasonerRequest):
     """Interaction points of one object. Visible points: on ``images['grid']``, the observation with a
     labelled Cartesian grid. Invisible points: on ``images['primary']`` then ``images['orthogonal']``,
-    canonical renders of the object with the same grid."""
+    canonical renders of the object with the same grid. ``candidates`` are the geometric candidates
+    (with their cells): a point may be one of them, or any cell on the object."""
 
     question: ClassVar[Question] = "ground_points"
     instruction: str
     stage: StageRef
     object: str = Field(description="label of the object whose points are asked for")
+    role: Literal["active", "passive"] = Field("passive", description="the object's role in the stage")
+    part: str | None = Field(None, description="the part the stage names (handle, lid, ...), if any")
     grid: GridSpec
     views: list[str] = Field(description="image names, in the order to reason over them")
+    candidates: list[PointCandidateRef] = Field(default_factory=list)
 
 
 class AxisRef(_Strict):
     axis_id: str = Field(description="the label drawn at the arrow tip")
     color: str = Field(description="the arrow's colour name")
+    towards: list[str] = Field(default_factory=list, description="geometric facts: the point candidates the "
+                               "axis points towards from the object's centre (e.g. 'handle', 'tip_thin', 'up')")
 
 
 class CaptionDirectionsRequest(ReasonerRequest):
@@ -104,6 +122,28 @@ class CaptionDirectionsRequest(ReasonerRequest):
     stage: StageRef
     object: str
     axes: list[AxisRef] = Field(min_length=1)
+
+
+class PrimitiveRef(_Strict):
+    """A grounded point or a scored direction offered for pairing into constraints."""
+
+    id: str
+    object: str
+    name: str = Field(description="the point's kind and name, or the direction's caption")
+    score: float = 0.0
+
+
+class ProposeConstraintsRequest(ReasonerRequest):
+    """Pair the stage's primitives into an ordered list of constraints, choosing each distance and angle."""
+
+    question: ClassVar[Question] = "propose_constraints"
+    instruction: str
+    stage: StageRef
+    active_points: list[PrimitiveRef] = Field(description="points of the active object (the gripper: none)")
+    active_directions: list[PrimitiveRef]
+    passive_points: list[PrimitiveRef]
+    passive_directions: list[PrimitiveRef]
+    kinds: list[str] = Field(description="constraint kinds to choose from")
 
 
 class CheckConstraintRequest(ReasonerRequest):
@@ -170,6 +210,8 @@ class GroundedPoint(_Strict):
     view: str = Field(description="the image it was located on")
     cell: str = Field(description="grid label of the cell holding the point, e.g. 'C4'")
     visible: bool = Field(description="visible and tangible (true) or reasoned on canonical views (false)")
+    candidate: str | None = Field(description="the id of the listed candidate this point is, or null for a "
+                                  "point located by its cell alone")
 
 
 class GroundPointsAnswer(ReasonerAnswer):
@@ -188,6 +230,9 @@ class GroundPointsAnswer(ReasonerAnswer):
             if not cell_label_valid(p.cell, request.grid.rows, request.grid.cols):
                 raise ValueError(f"point {p.name!r}: {p.cell!r} is not a cell of the "
                                  f"{request.grid.rows}x{request.grid.cols} grid")
+            ids = {c.id for c in request.candidates}
+            if p.candidate is not None and p.candidate not in ids:
+                raise ValueError(f"point {p.name!r}: candidate {p.candidate!r} is not listed ({sorted(ids)})")
 
 
 class AxisCaption(_Strict):
@@ -210,6 +255,48 @@ class CaptionDirectionsAnswer(ReasonerAnswer):
                 raise ValueError(f"axis {d.axis_id}: score {d.score} is outside 0..1")
 
 
+class ProposedConstraint(_Strict):
+    kind: Literal["grasp", "point_to_point", "axis_alignment", "line_motion", "hinge_arc", "axis_turn"]
+    active_point: str | None = Field(description="id of an active point; null = the gripper's TCP")
+    active_direction: str | None = Field(description="id of an active direction; null = the gripper's approach")
+    passive_point: str = Field(description="id of a passive point")
+    passive_direction: str | None = Field(description="id of a passive direction, or null")
+    distance_m: float | None = Field(description="target distance (m), or null for no distance term")
+    distance_along: Literal["distance", "passive_direction"] = Field(
+        description="distance: Euclidean; passive_direction: the active point sits distance_m along the passive "
+        "direction from the passive point (negative: against it, e.g. inside an opening)")
+    distance_tolerance_m: float = Field(description="tolerance of the distance, m (> 0)")
+    angle_deg: float | None = Field(description="target angle between the two directions, or null")
+    angle_tolerance_deg: float = Field(description="tolerance of the angle, degrees (> 0)")
+    reason: str
+
+
+class ProposeConstraintsAnswer(ReasonerAnswer):
+    constraints: list[ProposedConstraint]
+
+    def check_against(self, request: ReasonerRequest) -> None:
+        assert isinstance(request, ProposeConstraintsRequest)
+        if not self.constraints:
+            raise ValueError("propose at least one constraint")
+        ap = {p.id for p in request.active_points}
+        ad = {d.id for d in request.active_directions}
+        pp = {p.id for p in request.passive_points}
+        pd = {d.id for d in request.passive_directions}
+        for i, c in enumerate(self.constraints):
+            if c.kind not in request.kinds:
+                raise ValueError(f"constraint {i}: kind {c.kind!r} is not one of {request.kinds}")
+            for value, allowed, what in ((c.active_point, ap, "active_point"), (c.active_direction, ad,
+                                          "active_direction"), (c.passive_direction, pd, "passive_direction")):
+                if value is not None and value not in allowed:
+                    raise ValueError(f"constraint {i}: {what} {value!r} is not listed ({sorted(allowed)})")
+            if c.passive_point not in pp:
+                raise ValueError(f"constraint {i}: passive_point {c.passive_point!r} is not listed ({sorted(pp)})")
+            if c.distance_tolerance_m <= 0 or c.angle_tolerance_deg <= 0:
+                raise ValueError(f"constraint {i}: tolerances must be positive")
+            if c.angle_deg is not None and not 0 <= c.angle_deg <= 180:
+                raise ValueError(f"constraint {i}: angle {c.angle_deg} is outside 0..180")
+
+
 class CheckConstraintAnswer(ReasonerAnswer):
     verdict: Literal["success", "failure", "refine"]
     reason: str
@@ -224,6 +311,7 @@ ANSWER_TYPES: dict[str, type[ReasonerAnswer]] = {
     "decompose": DecomposeAnswer,
     "ground_points": GroundPointsAnswer,
     "caption_directions": CaptionDirectionsAnswer,
+    "propose_constraints": ProposeConstraintsAnswer,
     "check_constraint": CheckConstraintAnswer,
 }
 

@@ -19,6 +19,7 @@ from omnimanip_cli.reasoning.types import (
     DecomposeRequest,
     GridSpec,
     GroundPointsRequest,
+    ProposeConstraintsRequest,
     StageRef,
     answer_schema,
 )
@@ -30,6 +31,8 @@ REQUESTS = [
                         views=["primary", "orthogonal"]),
     CaptionDirectionsRequest(instruction="pour tea into the cup", stage=STAGE, object="teapot",
                              axes=[AxisRef(axis_id="x", color="red"), AxisRef(axis_id="z", color="blue")]),
+    ProposeConstraintsRequest(instruction="pour tea into the cup", stage=STAGE, active_points=[],
+                              active_directions=[], passive_points=[], passive_directions=[], kinds=["grasp"]),
     CheckConstraintRequest(instruction="pour tea into the cup", stage=STAGE, constraint="spout over the cup"),
 ]
 
@@ -37,7 +40,7 @@ REQUESTS = [
 @pytest.mark.parametrize("request_", REQUESTS, ids=lambda r: r.question)
 def test_every_question_has_a_prompt_that_renders(request_) -> None:  # type: ignore[no-untyped-def]
     rendered = prompts.render_prompt(request_)
-    assert rendered.version == prompts.PROMPT_VERSIONS[request_.question] == 1
+    assert rendered.version == prompts.PROMPT_VERSIONS[request_.question]
     assert "pour tea into the cup" in rendered.user and '"properties"' in rendered.user
     assert "$" not in rendered.user.replace("$defs", "").replace("$ref", "")
     assert "Worked example" in rendered.system

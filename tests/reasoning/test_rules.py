@@ -118,9 +118,9 @@ def test_rules_answers_are_cached(tmp_path: Path) -> None:
     assert reasoner.stats.cache_hits == 1  # type: ignore[attr-defined]
 
 
-def test_other_questions_are_not_built_yet(tmp_path: Path) -> None:
+def test_rules_do_not_judge_images_and_name_the_checker_that_does(tmp_path: Path) -> None:
     reasoner = make_reasoner(RULES, tmp_path)
     stage = StageRef(index=1, action="pour", active="teapot", passive="cup")
-    with pytest.raises(NotBuiltReasonerError, match="check_constraint.*geometric checker"):
+    with pytest.raises(NotBuiltReasonerError, match="check_constraint.*rrc.backend geometric"):
         reasoner.check_constraint(CheckConstraintRequest(instruction="pour tea into the cup", stage=stage,
                                                          constraint="spout above the cup"))

@@ -10,22 +10,30 @@ from omnimanip_cli.reasoning.base import BackendReply, CachedReasoner
 from omnimanip_cli.reasoning.config import ReasonerConfig
 from omnimanip_cli.reasoning.errors import NotBuiltReasonerError, UnknownInstruction
 from omnimanip_cli.reasoning.prompts import RenderedPrompt
+from omnimanip_cli.reasoning.rules.affordances import (
+    caption_directions_by_rules,
+    ground_points_by_rules,
+    load_affordances,
+    propose_constraints_by_rules,
+)
 from omnimanip_cli.reasoning.rules.knowledge import Knowledge, StageTemplate, load_knowledge
 from omnimanip_cli.reasoning.rules.matching import Match, assign_slots
 from omnimanip_cli.reasoning.rules.parse import ParsedTask, parse_instruction
 from omnimanip_cli.reasoning.types import (
     AnswerStage,
+    CaptionDirectionsRequest,
     ChosenObject,
     DecomposeAnswer,
     DecomposeRequest,
+    GroundPointsRequest,
+    ProposeConstraintsRequest,
     ReasonerRequest,
 )
 
 RULES_VERSION = 1
 NOT_BUILT = {
-    "ground_points": "interaction-point grounding on geometric candidates (grid cells from mesh features)",
-    "caption_directions": "captioning and scoring of principal axes from the object vocabulary",
-    "check_constraint": "the geometric checker of rendered constraint outcomes",
+    "check_constraint": "judging rendered images (the embedded checker is rrc.backend geometric; a VLM judges "
+                        "them with rrc.backend vlm and reasoner.backend openai)",
 }
 
 
@@ -89,11 +97,18 @@ class RulesReasoner(CachedReasoner):
 
     @classmethod
     def identity(cls, config: ReasonerConfig) -> tuple[str, dict[str, Any]]:
-        return "rules", {"rules_version": RULES_VERSION, "data_sha256": load_knowledge().sha256}
+        return "rules", {"rules_version": RULES_VERSION, "data_sha256": load_knowledge().sha256,
+                         "affordances_sha256": load_affordances().sha256}
 
     def _answer(self, request: ReasonerRequest, prompt: RenderedPrompt, key: str) -> BackendReply:
         if isinstance(request, DecomposeRequest):
             return BackendReply(decompose_by_rules(request, self.knowledge), calls=0)
+        if isinstance(request, GroundPointsRequest):
+            return BackendReply(ground_points_by_rules(request, load_affordances()), calls=0)
+        if isinstance(request, CaptionDirectionsRequest):
+            return BackendReply(caption_directions_by_rules(request, load_affordances()), calls=0)
+        if isinstance(request, ProposeConstraintsRequest):
+            return BackendReply(propose_constraints_by_rules(request, load_affordances()), calls=0)
         raise NotBuiltReasonerError(f"reasoner.backend rules does not answer {request.question!r} yet: "
                                     f"{NOT_BUILT[request.question]} is not built (use reasoner.backend openai "
                                     f"or replay)")
