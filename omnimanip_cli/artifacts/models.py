@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 CONTRACT_VERSION = 1
 
@@ -275,7 +275,7 @@ class InteractionDirection(BaseModel):
     v_world: Unit3
     caption: str = ""
     score: float = Field(0.0, description="relevance of the caption to the task, 0..1")
-    source: Literal["principal_axes", "uniform", "refine"] = "principal_axes"
+    source: Literal["principal_axes", "uniform", "part", "refine"] = "principal_axes"
 
 
 class DirectionsArtifact(Artifact):
@@ -305,11 +305,17 @@ class DistanceTerm(BaseModel):
     """|p_active - p_passive| (or the signed offset along ``along``) should be ``target`` within ``tolerance``."""
 
     model_config = ConfigDict(extra="forbid")
-    target: float = Field(ge=0, description="m")
+    target: float = Field(description="m; negative only along the passive direction (inside an opening)")
     tolerance: float = Field(gt=0, description="m")
     along: Literal["distance", "passive_direction"] = Field(
         "distance", description="distance: Euclidean; passive_direction: the active point sits ``target`` "
         "along the passive direction from the passive point (above an opening, in front of a handle)")
+
+    @model_validator(mode="after")
+    def _euclidean_is_not_negative(self) -> DistanceTerm:
+        if self.along == "distance" and self.target < 0:
+            raise ValueError("a Euclidean distance target cannot be negative")
+        return self
 
 
 class AngleTerm(BaseModel):

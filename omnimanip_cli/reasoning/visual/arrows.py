@@ -10,7 +10,12 @@ import numpy as np
 from omnimanip_cli.geometry.camera import project
 from omnimanip_cli.reasoning.visual._text import put_centered_text, text_scale_for
 
-AXIS_COLORS: dict[str, tuple[int, int, int]] = {"red": (230, 30, 30), "green": (30, 190, 60), "blue": (40, 90, 240)}
+AXIS_COLORS: dict[str, tuple[int, int, int]] = {"red": (230, 30, 30), "green": (30, 190, 60), "blue": (40, 90, 240),
+                                                "orange": (250, 140, 20), "purple": (150, 60, 200),
+                                                "teal": (20, 170, 170), "magenta": (230, 40, 160),
+                                                "olive": (130, 130, 20), "brown": (140, 80, 30),
+                                                "pink": (250, 130, 180), "navy": (20, 40, 130),
+                                                "lime": (120, 220, 40)}
 NEAR_M = 1e-3
 
 
