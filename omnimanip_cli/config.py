@@ -32,14 +32,26 @@ class PrimitivesConfig(_Section):
     uniform_directions: int = Field(14, ge=2, description="N of uniform sampling")
 
 
+class GeometricCheckerConfig(_Section):
+    penetration_mm: float = Field(4.0, gt=0, description="deeper than this into the table or a perceived mesh "
+                                  "is a collision")
+    reach: Literal["panda", "sphere", "none"] = Field("panda", description="reachability of the implied TCP: IK on "
+                                                      "the project's Panda at the world origin, a reach sphere "
+                                                      "(another robot), or none")
+    reach_radius: float = Field(0.85, gt=0, description="m, the reach sphere's radius about the world origin")
+
+
 class RRCConfig(_Section):
-    backend: str = Field("geometric", description="the checker: geometric (embedded) | vlm (reasoner's "
-                         "check_constraint on the renders)")
+    backend: str = Field("geometric", description="the checker: geometric (embedded) | vlm (the geometric checks, "
+                         "then the reasoner's check_constraint on the renders)")
+    geometric: GeometricCheckerConfig = GeometricCheckerConfig()
+    render: bool = Field(True, description="render every checked outcome to RUN/rrc/renders/")
     enabled: bool = Field(True, description="false: take the top candidate unchecked (open-loop planning)")
     max_initial: int = Field(6, ge=1, description="maxSteps N: candidates checked in the initial phase")
     max_refine: int = Field(6, ge=1, description="maxSteps M: resampled candidates checked after a refine")
     refine_samples: int = Field(6, ge=1, description="directions resampled in a cone on 'refine'")
     cone_deg: float = Field(20.0, gt=0, le=90, description="half-angle of the resampling cone")
+    seed: int = Field(0, description="seed of the resampling")
 
 
 class VizConfig(_Section):

@@ -41,9 +41,16 @@ class LockedError(ArtifactError):
 
 
 class StageFailed(Exception):
-    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed."""
+    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed.
+
+    ``keep_outputs``: what the stage wrote before failing (a log of what it tried, a record of the failure)
+    replaces RUN/<stage>/ all the same, so the failure can be inspected; the manifest still says failed."""
 
     exit_code = 1
+
+    def __init__(self, message: str, *, keep_outputs: bool = False) -> None:
+        super().__init__(message)
+        self.keep_outputs = keep_outputs
 
 
 class NotBuiltError(StageFailed):

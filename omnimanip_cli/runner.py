@@ -127,8 +127,12 @@ def execute_stage(run: RunDir, stage: Stage, config: RunConfig,
     try:
         stage.run(StageContext(run=run, config=config, out=staging, progress=progress))
         _swap_in(run, stage.name)
-    except (StageFailed, ArtifactError) as e:
-        error, code = str(e), getattr(e, "exit_code", 1)
+    except StageFailed as e:
+        error, code = str(e), e.exit_code
+        if e.keep_outputs:
+            _swap_in(run, stage.name)
+    except ArtifactError as e:
+        error, code = str(e), e.exit_code
     except Exception as e:  # an algorithm bug: record it, fail the stage, keep the old outputs
         error, code = f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=6)}", 1
     finally:

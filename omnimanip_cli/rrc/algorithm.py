@@ -1,0 +1,108 @@
+"""Algorithm 1 of the paper, as it states it.
+
+k runs over K_i up to maxSteps N; the checker answers success, failure or refine. On the first refine, the
+candidate's direction v is resampled: six directions uniformly inside a cone around it replace K_i, maxSteps
+becomes M and the refine flag is set (a second refine counts as a failure). Success returns the constraint;
+exhausting the list fails the stage.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from omnimanip_cli.artifacts.models import Constraint
+
+Verdict = Literal["success", "failure", "refine"]
+
+
+@dataclass
+class Check:
+    verdict: Verdict
+    reason: str
+    measured: dict[str, float] = field(default_factory=dict)
+    renders: list[str] = field(default_factory=list)
+    outcome: np.ndarray | None = None  # the pose the checked candidate leads to
+
+
+@dataclass
+class Iteration:
+    k: int
+    phase: Literal["initial", "refine"]
+    candidate: Constraint
+    check: Check
+    seconds: float
+
+
+@dataclass
+class RRCResult:
+    iterations: list[Iteration]
+    accepted: Constraint | None
+    outcome: np.ndarray | None
+    reason: str
+
+
+Checker = Callable[[Constraint, bool, int, str], Check]  # (candidate, refining, k, phase) -> Check
+
+
+def cone_directions(v: np.ndarray, half_angle_deg: float, n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` unit vectors drawn uniformly (by solid angle) inside the cone of ``half_angle_deg`` around ``v``."""
+    v = np.asarray(v, float) / np.linalg.norm(v)
+    cos_max = np.cos(np.radians(half_angle_deg))
+    cos_t = rng.uniform(cos_max, 1.0, n)
+    phi = rng.uniform(0.0, 2 * np.pi, n)
+    a = np.array([1.0, 0.0, 0.0]) if abs(v[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(v, a)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(v, e1)
+    sin_t = np.sqrt(1.0 - cos_t**2)
+    out = cos_t[:, None] * v + sin_t[:, None] * (np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2)
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def resample(c: Constraint, half_angle_deg: float, n: int, rng: np.random.Generator) -> list[Constraint]:
+    """``n`` copies of ``c`` whose interaction direction is resampled in the cone around it: the active
+    direction of a held object, the passive (approach) direction of a gripper constraint."""
+    gripper = c.active.object is None
+    v = np.asarray(c.passive.v if gripper else c.active.v, float)
+    out = []
+    for j, d in enumerate(cone_directions(v, half_angle_deg, n, rng)):
+        d = np.round(d, 6)
+        d = (d / np.linalg.norm(d)).tolist()
+        if gripper:
+            new = c.model_copy(update={"passive": c.passive.model_copy(update={"v": d, "direction": None})})
+        else:
+            new = c.model_copy(update={"active": c.active.model_copy(update={"v": d, "direction": None})})
+        out.append(new.model_copy(update={"id": f"{c.id}-r{j}", "provenance": f"rrc resample of {c.id} in a "
+                                          f"{half_angle_deg:g} deg cone"}))
+    return out
+
+
+def run_rrc(candidates: list[Constraint], checker: Checker, *, max_initial: int, max_refine: int,
+            refine_samples: int = 6, cone_deg: float = 20.0, rng: np.random.Generator | None = None) -> RRCResult:
+    rng = rng if rng is not None else np.random.default_rng(0)
+    queue = list(candidates)
+    k, max_steps, refining = 0, max_initial, False
+    iterations: list[Iteration] = []
+    last_reason = "no candidate constraint"
+    while k < max_steps and k < len(queue):
+        c = queue[k]
+        k += 1
+        t0 = time.perf_counter()
+        phase: Literal["initial", "refine"] = "refine" if refining else "initial"
+        check = checker(c, refining, len(iterations) + 1, phase)
+        if refining and check.verdict == "refine":  # only one refinement phase
+            check = Check("failure", f"{check.reason} (already refining)", check.measured, check.renders,
+                          check.outcome)
+        iterations.append(Iteration(len(iterations) + 1, phase, c, check, time.perf_counter() - t0))
+        last_reason = check.reason
+        if check.verdict == "refine":
+            queue = resample(c, cone_deg, refine_samples, rng)
+            k, max_steps, refining = 0, max_refine, True
+        elif check.verdict == "success":
+            return RRCResult(iterations, c, check.outcome, check.reason)
+    return RRCResult(iterations, None, None, last_reason)
