@@ -254,7 +254,8 @@ class GeometricChecker:
                 out.T_end = motion_end(c, T_tcp)
         # penetration
         opening = self._opening(c, s.passive) if s.action in OPENING_ACTIONS else None
-        allow = abs(c.distance.target) + 0.005 if (c.distance and s.action in PRESSING_ACTIONS) else 0.0
+        # pressing actions push into the target by design; perceived meshes are a few millimetres off too
+        allow = abs(c.distance.target) + 0.015 if (c.distance and s.action in PRESSING_ACTIONS) else 0.0
         if out.held and s.active is not None:
             pts = apply(out.T_active, self._canon_samples(s.active))
             depth, who = self._penetration(pts, {s.active.label}, s.passive, allow, opening)

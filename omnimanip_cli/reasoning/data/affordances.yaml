@@ -10,9 +10,9 @@
 #   handle), "hinge" (a hinge line's axis). Unlisted axes score 0.1.
 # constraints: per action the ordered templates of K_i. distance: [target m, tolerance m], along: distance |
 #   passive_direction (negative targets put the active point inside the passive object); angle: [deg, tol].
-#   The gripper as active primitive: point "tcp" (between the pads) or "fingertip" (the pads' lower edge).
 #   motion: line | hinge | turn with its travel rule (see affordances.py: front_depth, protrusion, hinge_open,
-#   value); the axis comes from the perceived geometry.
+#   value); the axis comes from the perceived geometry. active_direction: from_point takes the direction from
+#   the chosen active point through the object's centre (the lower end of a stick goes in first).
 # Numbers are physical priors, not tuned per task: a pour needs the pot tipped past about 110 degrees to empty
 # 9 mm tea balls (SIM-NOTES), a button is pressed about a centimetre, a drawer runs out about half its depth.
 version: 1
@@ -87,7 +87,8 @@ constraints:
   fit:
     - {kind: point_to_point, distance: [0.004, 0.01], along: passive_direction, angle: [0.0, 10.0]}
   insert:
-    - {kind: axis_alignment, distance: [-0.03, 0.015], along: passive_direction, angle: [0.0, 15.0]}
+    - {kind: axis_alignment, distance: [-0.03, 0.015], along: passive_direction, angle: [0.0, 15.0],
+       active_direction: from_point}
   pour:
     - {kind: point_to_point, distance: [0.04, 0.02], along: passive_direction, angle: [120.0, 12.0]}
     - {kind: point_to_point, distance: [0.05, 0.02], along: passive_direction, angle: [110.0, 12.0]}

@@ -3,7 +3,8 @@
 principal_axes: the six signed canonical axes, the primary (up) first; uniform: N directions spread evenly on
 the sphere (a Fibonacci lattice), the paper's Table 3 ablation. Part directions (a handle side's normal, a
 hinge line) join both. Facts are what the geometry says a direction points along: "up", "down",
-"towards:<candidate>" (and its tags), "stick", "front", "back", "hinge".
+"towards:<candidate>" (and its tags), "from:<candidate>" (from it through the centre: the way up when that
+candidate is the lower end), "stick", "front", "back", "hinge".
 """
 
 from __future__ import annotations
@@ -63,6 +64,8 @@ def facts_of(v: np.ndarray, parts: ObjectParts, exact: dict[str, np.ndarray] | N
         if float(v @ d) / np.linalg.norm(d) >= TOWARDS_COS:
             facts.append(f"towards:{c.name}")
             facts.extend(f"towards:{t}" for t in sorted(c.tags) if f"towards:{t}" not in facts)
+        elif float(v @ d) / np.linalg.norm(d) <= -TOWARDS_COS:
+            facts.append(f"from:{c.name}")  # pointing from the candidate through the object's centre
     return facts
 
 

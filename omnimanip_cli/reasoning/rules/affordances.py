@@ -155,12 +155,18 @@ def propose_constraints_by_rules(request: ProposeConstraintsRequest, aff: Afford
         angle, a_tol = t.get("angle", [None, 15.0])
         a_points = [None] if gripper else [p.id for p in request.active_points[:2]]
         p_points = [p.id for p in request.passive_points[:2]]
-        a_dirs = [None] if gripper else [r.id for r in _best(request.active_directions, 3)]
+        a_dirs: list[str | None] = [None] if gripper else [r.id for r in _best(request.active_directions, 3)]
         p_dir = p_dir_refs[0].id if p_dir_refs else None
         made = 0
         for ap in a_points:
+            dirs = a_dirs
+            if t.get("active_direction") == "from_point" and ap is not None:
+                # the direction from the chosen point through the object's centre (a stick's lower end)
+                name = next(p.name for p in request.active_points if p.id == ap)
+                own = [r.id for r in request.active_directions if f"from:{name}" in r.name.split(",")]
+                dirs = own[:1] + [d for d in a_dirs if d not in own[:1]]
             for pp in p_points:
-                for ad in a_dirs:
+                for ad in dirs:
                     if made >= MAX_PER_TEMPLATE:
                         break
                     out.append(ProposedConstraint(
