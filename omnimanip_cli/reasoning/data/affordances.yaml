@@ -10,9 +10,9 @@
 #   handle), "hinge" (a hinge line's axis). Unlisted axes score 0.1.
 # constraints: per action the ordered templates of K_i. distance: [target m, tolerance m], along: distance |
 #   passive_direction (negative targets put the active point inside the passive object); angle: [deg, tol].
-#   motion: line | hinge | turn with its travel rule (see affordances.py: front_depth, protrusion, hinge_open,
-#   value); the axis comes from the perceived geometry. active_direction: from_point takes the direction from
-#   the chosen active point through the object's centre (the lower end of a stick goes in first).
+#   needs: front | hinge keeps a template for objects whose geometry shows that direction. active_direction:
+#   from_point takes the direction from the chosen active point through the object's centre (the lower end
+#   of a stick goes in first). Articulated motions are in ``motions`` below.
 # Numbers are physical priors, not tuned per task: a pour needs the pot tipped past about 110 degrees to empty
 # 9 mm tea balls (SIM-NOTES), a button is pressed about a centimetre, a drawer runs out about half its depth.
 version: 1
