@@ -44,3 +44,12 @@ def run_dir(tmp_path: Path, observation: Observation) -> Path:
     run = tmp_path / "run"
     write_observation(run, observation)
     return run
+
+
+@pytest.fixture(scope="session")
+def cup_run(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
+    """The committed pick_cup_on_dish capture through segment, mesh and canonicalize, once per session
+    (tests copy it with tests.stages.perceived_runs.copy_run before changing anything)."""
+    from tests.stages.perceived_runs import canonicalized_run
+
+    return canonicalized_run(tmp_path_factory.mktemp("cup") / "run")

@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "omnimanip_cli"
-DOMAIN = ("perception", "reasoning", "geometry", "planning", "render", "robot", "artifacts", "environment", "viz")
+DOMAIN = ("perception", "reasoning", "geometry", "planning", "render", "robot", "rrc", "artifacts", "environment",
+          "viz")
 HIGH = ("omnimanip_cli.stages", "omnimanip_cli.cli", "omnimanip_cli.runner")
 
 

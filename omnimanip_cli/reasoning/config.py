@@ -24,3 +24,6 @@ class ReasonerConfig(BaseModel):
     max_tokens: int = Field(1024, gt=0, description="completion token limit per call")
     backoff_s: float = Field(1.0, ge=0, description="first wait after a 429/5xx/timeout; doubles per retry")
     backoff_max_s: float = Field(30.0, ge=0, description="longest single wait between retries")
+    noise: float = Field(0.0, ge=0, le=1, description="evaluation device: with this probability per answer, "
+                         "corrupt the ranked points or direction scores (measures what RRC recovers); 0 = off")
+    noise_seed: int = Field(0, description="seed of reasoner.noise")

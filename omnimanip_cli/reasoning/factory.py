@@ -15,5 +15,11 @@ from omnimanip_cli.reasoning.rules import backend as _rules  # noqa: F401
 
 
 def make_reasoner(config: ReasonerConfig, cache_dir: Path | None) -> Reasoner:
-    """A reasoner of ``config.backend``; ``cache_dir`` None disables the cache (``check`` uses that)."""
-    return get_backend("reasoner", config.backend)(config, cache_dir)
+    """A reasoner of ``config.backend``; ``cache_dir`` None disables the cache (``check`` uses that). With
+    ``config.noise`` > 0 it is wrapped in the noise device (answers corrupted after the cache)."""
+    reasoner = get_backend("reasoner", config.backend)(config, cache_dir)
+    if config.noise > 0:
+        from omnimanip_cli.reasoning.noise import NoisyReasoner
+
+        return NoisyReasoner(reasoner, config.noise, config.noise_seed)
+    return reasoner

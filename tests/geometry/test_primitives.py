@@ -1,0 +1,108 @@
+"""Point candidates on small meshes built here: a mug with a handle, an open cylinder, a box, a lid with a
+knob, a hammer, a pen, a laptop."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from omnimanip_cli.geometry.primitives import object_parts
+
+
+def _union(*meshes: trimesh.Trimesh) -> trimesh.Trimesh:
+    return trimesh.util.concatenate(list(meshes))
+
+
+def _box(ext, centre) -> trimesh.Trimesh:
+    m = trimesh.creation.box(extents=ext)
+    m.apply_translation(centre)
+    return m
+
+
+def _open_cylinder(r: float = 0.04, h: float = 0.09, wall: float = 0.005) -> trimesh.Trimesh:
+    outer = trimesh.creation.cylinder(radius=r, height=h, sections=48)
+    outer.apply_translation((0, 0, h / 2))
+    inner = trimesh.creation.cylinder(radius=r - wall, height=h, sections=48)
+    inner.apply_translation((0, 0, h / 2 + 0.008))
+    parts = [trimesh.creation.cylinder(radius=r, height=0.008, sections=48)]
+    parts[0].apply_translation((0, 0, 0.004))
+    for k in range(24):  # the wall as boxes round the rim, so the inside is open
+        a = 2 * np.pi * k / 24
+        b = _box((wall, 2 * np.pi * r / 24 + 0.002, h), ((r - wall / 2) * np.cos(a), (r - wall / 2) * np.sin(a), h / 2))
+        b.apply_transform(trimesh.transformations.rotation_matrix(a, [0, 0, 1], [(r - wall / 2) * np.cos(a),
+                                                                                  (r - wall / 2) * np.sin(a), h / 2]))
+        parts.append(b)
+    del outer, inner
+    return _union(*parts)
+
+
+def _names(parts) -> dict[str, np.ndarray]:
+    return {c.name: c.p for c in parts.candidates}
+
+
+def test_mug_handle_is_found_on_its_side_with_the_front_facing_it() -> None:
+    mug = _union(_open_cylinder(), _box((0.01, 0.012, 0.06), (0.065, 0, 0.045)),
+                 _box((0.03, 0.012, 0.01), (0.05, 0, 0.07)), _box((0.03, 0.012, 0.01), (0.05, 0, 0.02)))
+    parts = object_parts(mug.vertices, mug.faces, open_top=True)
+    names = _names(parts)
+    assert "handle" in names and names["handle"][0] > 0.05, names
+    assert parts.front is not None and parts.front[0] > 0.9
+    assert "opening_center" in names and abs(names["opening_center"][2] - 0.09) < 0.005
+    assert np.linalg.norm(names["opening_center"][:2]) < 0.01
+
+
+def test_open_cylinder_has_an_opening_and_rim_but_no_handle() -> None:
+    cup = _open_cylinder()
+    parts = object_parts(cup.vertices, cup.faces, open_top=None)  # open top told by the geometry
+    names = _names(parts)
+    assert "opening_center" in names and sum(n.startswith("rim_") for n in names) == 4
+    assert not any(n.startswith("handle") or n.startswith("spout") for n in names)
+
+
+def test_box_has_ends_and_centres_only() -> None:
+    box = trimesh.creation.box(extents=(0.08, 0.06, 0.05))
+    box.apply_translation((0, 0, 0.025))
+    parts = object_parts(box.vertices, box.faces, open_top=False)
+    names = _names(parts)
+    assert {"centroid", "bottom_center", "top_center", "end_+x", "end_-x"} <= set(names)
+    assert not any(n.startswith(("handle", "spout", "tip", "top_part", "opening")) for n in names)
+    np.testing.assert_allclose(names["end_+x"], [0.04, 0, 0.025], atol=0.003)
+
+
+def test_lid_knob_is_the_narrower_top_part() -> None:
+    lid = _union(_box((0.08, 0.08, 0.012), (0, 0, 0.006)), _box((0.015, 0.015, 0.02), (0, 0, 0.022)))
+    parts = object_parts(lid.vertices, lid.faces, open_top=False)
+    top = parts.get("top_part")
+    assert top is not None and np.linalg.norm(top.p[:2]) < 0.005 and 0.012 < top.p[2] < 0.032
+
+
+def test_hammer_ends_are_told_apart_by_thickness_not_by_axis_sign() -> None:
+    for sign in (1.0, -1.0):
+        hammer = _union(_box((0.17, 0.022, 0.016), (-sign * 0.03, 0, 0.008)),
+                        _box((0.06, 0.09, 0.03), (sign * 0.085, 0, 0.015)))
+        parts = object_parts(hammer.vertices, hammer.faces, open_top=False)
+        names = _names(parts)
+        assert np.sign(names["tip_thick"][0]) == sign and np.sign(names["tip_thin"][0]) == -sign
+        assert abs(names["head_bottom"][2]) < 0.002 and np.sign(names["head_bottom"][0]) == sign
+        assert np.sign(names["handle"][0]) == -sign or abs(names["handle"][0]) < 0.02
+        assert parts.long_axis is not None and np.sign(parts.long_axis[0]) == sign
+
+
+def test_pen_ends_alike_are_flagged() -> None:
+    pen = trimesh.creation.cylinder(radius=0.006, height=0.14, sections=24)
+    pen.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
+    pen.apply_translation((0, 0, 0.006))
+    parts = object_parts(pen.vertices, pen.faces, open_top=False)
+    tips = [c for c in parts.candidates if c.kind == "tip"]
+    assert len(tips) == 2 and all(c.flagged and "alike" in c.flagged for c in tips)
+
+
+def test_laptop_lid_gives_a_hinge_on_the_base_and_its_opening_angle() -> None:
+    base = _box((0.22, 0.3, 0.018), (0, 0, 0.009))
+    lid = _box((0.008, 0.3, 0.2), (0.105, 0, 0.118))  # standing upright on the base's +x edge
+    laptop = _union(base, lid)
+    parts = object_parts(laptop.vertices, laptop.faces, open_top=False)
+    assert parts.hinge is not None
+    assert abs(abs(parts.hinge.axis[1]) - 1.0) < 0.05 and abs(parts.hinge.origin[0] - 0.1) < 0.02
+    assert 80 < parts.hinge.opening_deg < 100
+    assert parts.get("panel_push") is not None
