@@ -156,12 +156,12 @@ def score_run(run_root: Path, task: str) -> dict[str, Any]:
     return record
 
 
-def evaluate_case(task: str, seed: int, workdir: Path, *, elevation: float, image_size: tuple[int, int],
+def evaluate_case(task: str, seed: int, workdir: Path, *, elevation: float, image_size: tuple[int, int], depth_noise: str = "realsense",
                   config: RunConfig) -> dict[str, Any]:
     from omnimanip_cli.sim.capture import capture
 
     run_root = Path(workdir) / f"{task}_{seed}"
-    capture(task, seed, run_root, elevation=elevation, image_size=image_size)
+    capture(task, seed, run_root, elevation=elevation, image_size=image_size, depth_noise=depth_noise)
     seconds, error = run_perception(run_root, config)
     record: dict[str, Any] = {"task": task, "seed": seed, "elevation": elevation}
     if error:  # an error record: no metric of a stage that did not finish is folded into the medians

@@ -40,8 +40,55 @@ class FusedCloud:
                           self.cameras)
 
 
+# Depth post-processing, as a depth camera's SDK offers it. Readings are compared in log depth: the
+# step between neighbouring pixels of one surface is a share of the distance (a pixel's footprint
+# grows with it), so one relative tolerance holds near and far.
+LOG_DEPTH_UNIT = 5000.0  # int16 code = this * ln(z / LOG_DEPTH_MIN_M): 0.1 m .. 30 m fit
+LOG_DEPTH_MIN_M = 0.1
+SPECKLE_MAX_STEP = 0.03  # neighbours whose depths differ by less than this share connect
+SPECKLE_MAX_AREA = 2e-4  # connected patches smaller than this share of the image are dropped
+SMOOTH_KERNEL = 5  # median window of the edge-preserving smoothing, pixels
+SMOOTH_MIN_NOISE = 5e-4  # relative depth noise below which the image is not smoothed (an exact render)
+
+
+def relative_noise(log_depth: np.ndarray, valid: np.ndarray, step: float) -> float:
+    """Robust estimate of the per-pixel depth noise as a share of the depth: the spread of the second
+    difference along rows, on pixels whose three readings lie on one surface."""
+    a, b, c = log_depth[:, :-2], log_depth[:, 1:-1], log_depth[:, 2:]
+    ok = valid[:, :-2] & valid[:, 1:-1] & valid[:, 2:]
+    r = (a - 2.0 * b + c)[ok]
+    r = r[np.abs(r) < step]
+    if len(r) < 100:
+        return 0.0
+    return float(1.4826 * np.median(np.abs(r - np.median(r))) / np.sqrt(6.0) / LOG_DEPTH_UNIT)
+
+
+def clean_depth(depth: np.ndarray) -> np.ndarray:
+    """Depth with speckle (isolated patches: flying pixels, mixed pixels at edges) removed, then, when
+    the readings are noisy, a median over each pixel's neighbourhood where it agrees with the pixel
+    (edges stay sharp); 0 stays no reading."""
+    import cv2
+
+    d = np.asarray(depth, np.float32)
+    valid = np.isfinite(d) & (d > 0)
+    if not valid.any():
+        return np.where(valid, d, 0.0).astype(np.float32)
+    log = np.zeros(d.shape, np.float32)
+    log[valid] = LOG_DEPTH_UNIT * np.log(np.clip(d[valid], LOG_DEPTH_MIN_M * 1.0001, 30.0) / LOG_DEPTH_MIN_M)
+    code = np.round(log).astype(np.int16)
+    step = int(round(LOG_DEPTH_UNIT * SPECKLE_MAX_STEP))
+    cv2.filterSpeckles(code, 0, max(4, int(SPECKLE_MAX_AREA * d.size)), step)
+    keep = code > 0
+    if SMOOTH_KERNEL > 1 and relative_noise(log, keep, step) >= SMOOTH_MIN_NOISE:
+        smoothed = cv2.medianBlur(np.where(keep, log, 0.0).astype(np.float32), SMOOTH_KERNEL)
+        log = np.where(keep & (np.abs(smoothed - log) <= step), smoothed, log)
+    out = np.zeros(d.shape, np.float32)
+    out[keep] = LOG_DEPTH_MIN_M * np.exp(log[keep] / LOG_DEPTH_UNIT)
+    return out
+
+
 def camera_cloud(frame: CameraFrame) -> CameraCloud:
-    pts_cam, flat = backproject_pixels(np.asarray(frame.depth), np.asarray(frame.K, float))
+    pts_cam, flat = backproject_pixels(clean_depth(np.asarray(frame.depth)), np.asarray(frame.K, float))
     colors = np.asarray(frame.rgb).reshape(-1, 3)[flat].astype(np.float64) / 255.0
     return CameraCloud(frame.name, to_world(pts_cam, np.asarray(frame.T_world_cam, float)), colors, flat)
 

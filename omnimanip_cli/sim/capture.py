@@ -13,6 +13,7 @@ from pathlib import Path
 from omnimanip_cli.artifacts.io import write_json_atomic, write_npz_atomic, write_ply_atomic
 from omnimanip_cli.artifacts.observation import write_observation
 from omnimanip_cli.environment.protocol import Observation
+from omnimanip_cli.sim.depth_noise import DEFAULT_NOISE, noise_model, noisy_observation
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.scene_file import scene_record
 
@@ -24,8 +25,9 @@ class CaptureResult:
     files: list[Path]
 
 
-def write_capture(env: SimEnvironment, run_dir: Path, obs: Observation) -> list[Path]:
-    """Write the files of a capture of ``env``'s current state (``obs`` rendered from it)."""
+def write_capture(env: SimEnvironment, run_dir: Path, obs: Observation, depth_noise: str = "none") -> list[Path]:
+    """Write the files of a capture of ``env``'s current state (``obs`` rendered from it, with the sensor
+    noise ``depth_noise`` already applied; recorded in scene.json)."""
     run_dir = Path(run_dir)
     sim_dir = run_dir / "sim"
     write_observation(run_dir, obs, source="sim")
@@ -45,7 +47,7 @@ def write_capture(env: SimEnvironment, run_dir: Path, obs: Observation) -> list[
     ground_truth = gt.to_json(mesh_files)
     ground_truth["seed"] = env.seed
     write_json_atomic(sim_dir / "ground_truth.json", ground_truth)
-    write_json_atomic(sim_dir / "scene.json", scene_record(env))
+    write_json_atomic(sim_dir / "scene.json", {**scene_record(env), "depth_noise": depth_noise})
     files += [sim_dir / "ground_truth.json", sim_dir / "scene.json"]
     return files
 
@@ -58,12 +60,15 @@ def capture(
     elevation: float = 45.0,
     azimuth: float = 0.0,
     image_size: tuple[int, int] = (640, 480),
+    depth_noise: str = DEFAULT_NOISE,
 ) -> CaptureResult:
-    """Build the seeded scene, render both cameras, write observation and ground truth."""
+    """Build the seeded scene, render both cameras through the sensor model ``depth_noise`` (none,
+    realsense, heavy; seeded by ``seed``), write observation and ground truth (masks stay exact)."""
+    noise_model(depth_noise)  # refuse an unknown level before building anything
     env = SimEnvironment(task_id, elevation=elevation, azimuth=azimuth, image_size=image_size)
     try:
-        obs = env.reset(seed)
-        files = write_capture(env, Path(run_dir), obs)
+        obs = noisy_observation(env.reset(seed), depth_noise, seed)
+        files = write_capture(env, Path(run_dir), obs, depth_noise)
     finally:
         env.close()
     return CaptureResult(Path(run_dir), obs, files)

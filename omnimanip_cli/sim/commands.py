@@ -64,15 +64,22 @@ def capture(
     elevation: float = typer.Option(45.0, "--elevation", help="Third-person camera elevation, 0..90 deg."),
     azimuth: float = typer.Option(0.0, "--azimuth", help="Camera azimuth (deg); +-20 deg jitter per seed on top."),
     size: str = typer.Option("640x480", "--size", help="Image size WIDTHxHEIGHT (at least 64x64)."),
+    depth_noise: str = typer.Option("realsense", "--depth-noise",
+                                    help="Sensor model: none (exact render), realsense (D435-class), heavy."),
 ) -> None:
     """Write RUN/observation/ and the privileged RUN/sim/ (ground truth, scene, masks, meshes)."""
     _check_task(task)
     _check_elevation(elevation)
     image_size = _size(size)
     from omnimanip_cli.sim.capture import capture as do_capture
+    from omnimanip_cli.sim.depth_noise import NOISE_LEVELS
 
-    result = do_capture(task, seed, out, elevation=elevation, azimuth=azimuth, image_size=image_size)
-    typer.echo(f"captured {task} seed {seed} into {result.run_dir} ({len(result.files)} files)")
+    if depth_noise not in NOISE_LEVELS:
+        raise _bad_input(f"depth noise: {depth_noise!r} is not one of {', '.join(NOISE_LEVELS)}")
+    result = do_capture(task, seed, out, elevation=elevation, azimuth=azimuth, image_size=image_size,
+                        depth_noise=depth_noise)
+    typer.echo(f"captured {task} seed {seed} into {result.run_dir} ({len(result.files)} files, "
+               f"depth noise {depth_noise})")
 
 
 @sim_app.command()
