@@ -18,35 +18,61 @@ def _group() -> None:
     """Measure the stages against simulator ground truth."""  # keeps `eval perception` a subcommand
 
 
-_COLUMNS = [("mask_iou", "mask IoU", "{:.3f}"), ("chamfer_cm", "Chamfer cm", "{:.2f}"),
-            ("up_err_deg", "up err deg", "{:.1f}"), ("axis_err_deg", "axis err deg", "{:.1f}"),
-            ("x_dir_err_deg", "+x err deg", "{:.1f}"),
-            ("center_err_cm", "centre err cm", "{:.2f}"), ("seconds", "s / capture", "{:.2f}"),
-            ("plan_accuracy", "plan acc", "{:.2f}")]
+# (summary key, column title, format)
+_METRIC_COLUMNS = [("mask_iou", "mask IoU", "{:.3f}"), ("chamfer_cm", "Chamfer cm", "{:.2f}"),
+                   ("up_err_deg", "up deg", "{:.1f}"), ("axis_err_deg", "axis deg", "{:.1f}"),
+                   ("rot_err_deg", "rotation deg", "{:.1f}"), ("center_err_cm", "centre cm", "{:.2f}")]
 
 
 def _fmt(value: Any, pattern: str) -> str:
     return "-" if value is None else pattern.format(value)
 
 
+def metric_cell(summary: dict[str, Any], key: str, pattern: str) -> str:
+    """'median / p90 (failures)' of one metric; failures are objects without a value (no mask, mesh, pose)."""
+    m = summary.get(key) or {}
+    cell = f"{_fmt(m.get('median'), pattern)} / {_fmt(m.get('p90'), pattern)}"
+    return cell + (f" ({m['failures']})" if m.get("failures") else "")
+
+
+def _share(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
+
+
 def print_table(result: dict[str, Any]) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"perception, elevation {result['elevation']:g} deg, "
-                        f"{result['image_size'][0]}x{result['image_size'][1]}")
-    table.add_column("task", no_wrap=True)
-    table.add_column("ok", justify="right")
-    table.add_column("failed", justify="right")
-    for _, title, _ in _COLUMNS:
+    table = Table(title=f"perception, elevation {result['elevation']:g} deg, {result['image_size'][0]}x"
+                        f"{result['image_size'][1]}, depth noise {result.get('depth_noise', '?')}, seeds "
+                        f"{_seed_text(result.get('seeds', []))} ({result.get('seed_set', '?')}); cells: median / "
+                        "p90 (objects failed)")
+    for title in ("task", "captures", "stage failed", "plan acc", "objects"):
+        table.add_column(title, justify="left" if title == "task" else "right", no_wrap=True)
+    for _, title, _ in _METRIC_COLUMNS:
         table.add_column(title, justify="right")
+    table.add_column("rot <= 10", justify="right")
+    table.add_column("symmetry", justify="right")
     rows = list(result["per_task"].items()) + [("overall", result["overall"])]
-    for name, summary in rows:
-        failures = summary.get("failures", 0)
-        n = f"{summary['captures'] - failures}/{summary['captures']}"
-        table.add_row(name, n, str(failures), *[_fmt(summary.get(k), p) for k, _, p in _COLUMNS],
-                      style="bold" if name == "overall" else None)
-    Console(width=160).print(table)  # wide enough that no column is cut, also in logs
+    for name, s in rows:
+        table.add_row(name, str(s["captures"]), str(s["stage_failures"]),
+                      f"{_share(s['plan_accuracy'])} ({s['plans_correct']}/{s['captures']})", str(s["objects"]),
+                      *[metric_cell(s, k, p) for k, _, p in _METRIC_COLUMNS], _share(s.get("rot_within_10deg")),
+                      _share(s.get("symmetry_accuracy")), style="bold" if name == "overall" else None)
+    console = Console(width=200)  # wide enough that no column is cut, also in logs
+    console.print(table)
+    apart = result["overall"].get("not_upright") or {}
+    if apart.get("objects"):
+        console.print(f"objects not standing upright: {apart['objects']}; up err "
+                      f"{metric_cell(apart, 'up_err_deg', '{:.1f}')} deg, rotation "
+                      f"{metric_cell(apart, 'rot_err_deg', '{:.1f}')} deg, mask IoU "
+                      f"{metric_cell(apart, 'mask_iou', '{:.3f}')}")
+
+
+def _seed_text(seeds: list[int]) -> str:
+    if seeds and seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
+    return ",".join(map(str, seeds))
 
 
 @eval_app.command("perception")
@@ -55,6 +81,7 @@ def perception(
     seeds: str = typer.Option("0-4", "--seeds", help="seeds: A-B, or a comma list"),
     elevation: float = typer.Option(45.0, "--elevation", help="third-person camera elevation, degrees"),
     size: str = typer.Option("320x240", "--size", help="image size WIDTHxHEIGHT"),
+    depth_noise: str = typer.Option("realsense", "--depth-noise", help="sensor model: none, realsense, heavy"),
     json_path: Path | None = typer.Option(None, "--json", help="write every record and the summaries here"),
     config_path: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
     set_: list[str] = typer.Option([], "--set", help="config override section.key=value"),
@@ -63,10 +90,13 @@ def perception(
     from omnimanip_cli.config import resolve_config
     from omnimanip_cli.evaluation.perception_eval import evaluate, parse_seeds
     from omnimanip_cli.sim.cameras import parse_size
+    from omnimanip_cli.sim.depth_noise import NOISE_LEVELS
+    from omnimanip_cli.sim.pose_scenes import EVAL_SCENES
     from omnimanip_cli.sim.tasks import task_ids
 
     known = task_ids()
     chosen = known if tasks == "all" else [t.strip() for t in tasks.split(",") if t.strip()]
+    known = [*known, *EVAL_SCENES]
     unknown = [t for t in chosen if t not in known]
     if unknown:
         raise typer.BadParameter(f"unknown task(s) {', '.join(unknown)}; known: {', '.join(known)}",
@@ -75,17 +105,21 @@ def perception(
         seed_list = parse_seeds(seeds)
     except ValueError as e:
         raise typer.BadParameter(str(e), param_hint="--seeds") from e
+    if depth_noise not in NOISE_LEVELS:
+        raise typer.BadParameter(f"{depth_noise!r} is not one of {', '.join(NOISE_LEVELS)}",
+                                 param_hint="--depth-noise")
     config = resolve_config(config_path, set_)
 
-    def progress(rec: dict[str, Any]) -> None:
-        status = rec.get("error") or "ok"
-        typer.echo(f"{rec['task']} seed {rec['seed']}: iou {_fmt(rec.get('mask_iou'), '{:.3f}')} "
-                   f"chamfer {_fmt(rec.get('chamfer_cm'), '{:.2f}')} up {_fmt(rec.get('up_err_deg'), '{:.1f}')} "
-                   f"axis {_fmt(rec.get('axis_err_deg'), '{:.1f}')} {_fmt(rec.get('seconds'), '{:.2f}')} s "
-                   f"plan {rec.get('plan_correct')} [{status}]", err=True)
+    def progress(cap: dict[str, Any], objects: list[dict[str, Any]]) -> None:
+        parts = [f"{o['object']} iou {_fmt(o.get('mask_iou'), '{:.3f}')} cd {_fmt(o.get('chamfer_cm'), '{:.2f}')} "
+                 f"rot {_fmt(o.get('rot_err_deg'), '{:.1f}')}" + (f" [{o['missing']}]" if o.get("missing") else "")
+                 for o in objects]
+        typer.echo(f"{cap['task']} seed {cap['seed']}: plan {cap.get('plan_correct')} "
+                   f"{_fmt(cap.get('seconds'), '{:.2f}')} s; " + "; ".join(parts)
+                   + (f" [{cap['error']}]" if cap.get("error") else ""), err=True)
 
     result = evaluate(chosen, seed_list, elevation=elevation, image_size=parse_size(size), config=config,
-                      progress=progress)
+                      depth_noise=depth_noise, progress=progress)
     print_table(result)
     if json_path is not None:
         write_json_atomic(json_path, result)

@@ -1,10 +1,15 @@
-"""Perception metrics against ground truth: mask IoU, Chamfer distance, axis and centre errors."""
+"""Perception metrics against ground truth: mask IoU, one-to-one matching, Chamfer distance, axis,
+rotation and centre errors, the symmetry class of a ground-truth mesh, medians and p90s."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import trimesh
+from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 
 def mask_iou(pred: dict[str, np.ndarray], truth: dict[str, np.ndarray]) -> float:
@@ -14,17 +19,40 @@ def mask_iou(pred: dict[str, np.ndarray], truth: dict[str, np.ndarray]) -> float
     return inter / union if union else 0.0
 
 
-def best_instance(instance_labels: dict[str, np.ndarray], truth: dict[str, np.ndarray], gt_label: int) -> int | None:
-    """The predicted instance id overlapping ground-truth object ``gt_label`` the most, over all cameras."""
-    votes: dict[int, int] = {}
+def iou_matrix(instance_labels: dict[str, np.ndarray], truth: dict[str, np.ndarray], gt_labels: Sequence[int],
+               instance_ids: Sequence[int]) -> np.ndarray:
+    """Pooled-over-cameras IoU of every ground-truth object (rows) with every instance (columns)."""
+    inter = np.zeros((len(gt_labels), len(instance_ids)))
+    area_t, area_p = np.zeros(len(gt_labels)), np.zeros(len(instance_ids))
+    gi = {g: i for i, g in enumerate(gt_labels)}
+    pi = {p: j for j, p in enumerate(instance_ids)}
     for cam, t in truth.items():
-        if cam not in instance_labels:
-            continue
-        values, counts = np.unique(instance_labels[cam][t == gt_label], return_counts=True)
-        for v, c in zip(values.tolist(), counts.tolist(), strict=False):
-            if v:
-                votes[v] = votes.get(v, 0) + c
-    return max(votes, key=lambda k: (votes[k], -k)) if votes else None
+        p = instance_labels.get(cam, np.zeros_like(t))
+        for g, n in zip(*np.unique(t, return_counts=True), strict=True):
+            if int(g) in gi:
+                area_t[gi[int(g)]] += n
+        for q, n in zip(*np.unique(p, return_counts=True), strict=True):
+            if int(q) in pi:
+                area_p[pi[int(q)]] += n
+        both = (t > 0) & (p > 0)
+        pairs, counts = np.unique(np.stack([t[both], p[both]]), axis=1, return_counts=True)
+        for (g, q), n in zip(pairs.T.tolist(), counts.tolist(), strict=True):
+            if g in gi and q in pi:
+                inter[gi[g], pi[q]] += n
+    union = area_t[:, None] + area_p[None, :] - inter
+    return np.where(union > 0, inter / np.maximum(union, 1), 0.0)
+
+
+def match_one_to_one(instance_labels: dict[str, np.ndarray], truth: dict[str, np.ndarray],
+                     gt_labels: Sequence[int], instance_ids: Sequence[int]) -> dict[int, tuple[int, float]]:
+    """Ground-truth label -> (instance id, IoU) by Hungarian assignment on IoU; pairs that do not
+    overlap at all are no match. Every instance serves at most one object."""
+    if not gt_labels or not instance_ids:
+        return {}
+    iou = iou_matrix(instance_labels, truth, gt_labels, instance_ids)
+    rows, cols = linear_sum_assignment(-iou)
+    return {int(gt_labels[r]): (int(instance_ids[c]), float(iou[r, c])) for r, c in zip(rows, cols, strict=True)
+            if iou[r, c] > 0}
 
 
 def chamfer_cm(a: trimesh.Trimesh, b: trimesh.Trimesh, samples: int = 5000, seed: int = 0) -> float:
@@ -66,6 +94,43 @@ def axis_error_deg(x_pred: np.ndarray, x_true: np.ndarray, up: np.ndarray, symme
     return a if directed else min(a, 180.0 - a)
 
 
+def rotation_error_deg(R_pred: np.ndarray, R_true: np.ndarray, symmetry: str) -> float:
+    """Geodesic angle between two canonical frames modulo the ground truth's symmetry about its z.
+
+    'z' (any turn about z): the angle between the z axes; 'zN': the smallest angle over the N turns
+    about z; anything else: the full angle (0..180 deg).
+    """
+    A, B = np.asarray(R_pred, float)[:3, :3], np.asarray(R_true, float)[:3, :3]
+    if symmetry == "z":
+        return angle_deg(A[:, 2], B[:, 2])
+    turns = int(symmetry[1:]) if symmetry.startswith("z") and symmetry[1:].isdigit() else 1
+    best = 180.0
+    for k in range(turns):
+        Rz = Rotation.from_euler("z", 2.0 * np.pi * k / turns).as_matrix()
+        best = min(best, float(np.degrees(Rotation.from_matrix((B @ Rz).T @ A).magnitude())))
+    return best
+
+
+def mirror_symmetric(mesh_canonical: trimesh.Trimesh, tolerance: float = 0.005, samples: int = 4000) -> bool:
+    """Whether a mesh (in its canonical frame) matches its mirror image y -> -y: the mean distance of
+    the mirrored surface exceeds that of a second sample by less than ``tolerance`` x its size."""
+    a, _ = trimesh.sample.sample_surface(mesh_canonical, samples, seed=0)
+    b, _ = trimesh.sample.sample_surface(mesh_canonical, samples, seed=1)
+    tree = cKDTree(a)
+    size = float(np.max(np.ptp(a, axis=0))) or 1.0
+    return (float(tree.query(b * [1.0, -1.0, 1.0])[0].mean()) - float(tree.query(b)[0].mean())) / size < tolerance
+
+
+def true_symmetry_class(sim_symmetry: str, mesh_canonical: trimesh.Trimesh | None) -> str | None:
+    """The canonicalize class (rotational, bilateral, none) of a ground-truth object: rotational when
+    the simulator says any turn about z; else bilateral when its mesh is mirror symmetric."""
+    if sim_symmetry == "z":
+        return "rotational"
+    if mesh_canonical is None:
+        return None
+    return "bilateral" if mirror_symmetric(mesh_canonical) else "none"
+
+
 def obb_center(T_world_canon: np.ndarray, vertices_world: np.ndarray) -> np.ndarray:
     """World centre of the box bounding ``vertices`` along the axes of ``T_world_canon``."""
     T = np.asarray(T_world_canon, float)
@@ -74,6 +139,17 @@ def obb_center(T_world_canon: np.ndarray, vertices_world: np.ndarray) -> np.ndar
     return T[:3, :3] @ mid + T[:3, 3]
 
 
-def median(values: list[float | None]) -> float | None:
-    vals = [v for v in values if v is not None and np.isfinite(v)]
+def _finite(values: Sequence[float | None]) -> list[float]:
+    return [float(v) for v in values if v is not None and np.isfinite(v)]
+
+
+def median(values: Sequence[float | None]) -> float | None:
+    vals = _finite(values)
     return float(np.median(vals)) if vals else None
+
+
+def p90(values: Sequence[float | None], higher_is_better: bool = False) -> float | None:
+    """The value 90 percent of the records do at least as well as: the 90th percentile of an error,
+    the 10th percentile of a score such as IoU."""
+    vals = _finite(values)
+    return float(np.percentile(vals, 10 if higher_is_better else 90)) if vals else None

@@ -18,7 +18,7 @@ class GeometricSegmentParams(_Section):
     up_tolerance_deg: float = Field(30.0, gt=0, le=90)
     min_height: float = Field(0.008, ge=0, description="points lower than this above the plane are the table")
     max_height: float = Field(0.6, gt=0, description="points higher than this above the plane are ignored")
-    mask_min_height: float = Field(0.002, ge=0, description="pixels this high above the plane may join a "
+    mask_min_height: float = Field(0.006, ge=0, description="pixels this high above the plane may join a "
                                    "mask (the foot of an object below min_height)")
     cluster_eps: float = Field(0.022, gt=0, description="clustering neighbourhood, m")
     merge_gap: float = Field(0.07, ge=0, description="clusters of one colour this close join when no camera saw "

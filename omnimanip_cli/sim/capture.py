@@ -16,6 +16,7 @@ from omnimanip_cli.environment.protocol import Observation
 from omnimanip_cli.sim.depth_noise import DEFAULT_NOISE, noise_model, noisy_observation
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.scene_file import scene_record
+from omnimanip_cli.sim.tasks import Task
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ def write_capture(env: SimEnvironment, run_dir: Path, obs: Observation, depth_no
 
 
 def capture(
-    task_id: str,
+    task_id: str | Task,
     seed: int,
     run_dir: Path,
     *,

@@ -13,7 +13,7 @@ How ``realsense`` was set (figures from Intel's D400 datasheet and its depth-tun
   not average away over a patch;
 - the invalid band left of a near object: background pixels the right imager cannot see (left-imager
   depth, right imager 50 mm to the right), computed from the rendered disparities;
-- flying pixels and dropout along depth discontinuities (jumps over 2 cm), where the matching window
+- flying pixels and dropout along depth discontinuities (steps over 2 percent of the distance), where the matching window
   straddles two depths: a pixel on the far side takes a depth between the two surfaces (30 percent)
   or fails the left-right check and loses its reading (30 percent); the near side, which dominates
   the window, loses 10 percent;
@@ -53,7 +53,7 @@ class DepthNoiseModel:
     correlated_share: float = 0.5  # share of the disparity-noise variance that is spatially correlated
     correlation_px: float = 3.0
     min_range_m: float = 0.18
-    edge_jump_m: float = 0.02
+    edge_jump: float = 0.02  # a depth step of this share of the distance is a discontinuity
     flying_prob: float = 0.30
     edge_dropout_prob: float = 0.30  # far side of an edge
     near_edge_dropout_prob: float = 0.10
@@ -129,24 +129,35 @@ def incidence_deg(depth: np.ndarray, K: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(np.nan_to_num(c, nan=1.0), 0.0, 1.0)))
 
 
-def depth_edges(depth: np.ndarray, jump: float) -> tuple[np.ndarray, np.ndarray]:
-    """(far side, near side) of every 4-neighbour depth jump larger than ``jump`` metres."""
-    far, near, nearer_depth = np.zeros(depth.shape, bool), np.zeros(depth.shape, bool), np.zeros(depth.shape)
-    z = np.where(depth > 0, depth, np.inf)
+def _shifted(a: np.ndarray, step: int, axis: int) -> np.ndarray:
+    """``a`` moved by one pixel along ``axis`` (out[i] = a[i - step]), the border pixel repeated."""
+    out = np.roll(a, step, axis=axis)
+    index = [slice(None)] * a.ndim
+    index[axis] = slice(0, 1) if step == 1 else slice(-1, None)
+    out[tuple(index)] = a[tuple(index)]
+    return out
+
+
+def depth_edges(depth: np.ndarray, jump: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(far side, near side, the nearer depth across) of every depth discontinuity between 4-neighbours.
+
+    Inverse depth is linear in the pixel coordinates on a plane, so a step in it that the pixel's other
+    side does not continue is a discontinuity, not a surface seen at a grazing angle. ``jump`` is the
+    step as a share of the inverse depth (0.02: 2 cm at 1 m); no reading counts as infinitely far.
+    """
+    w = np.where(depth > 0, 1.0 / np.maximum(depth, 1e-6), 0.0)
+    far, near = np.zeros(depth.shape, bool), np.zeros(depth.shape, bool)
+    nearer = np.zeros(depth.shape, np.float32)
     for axis in (0, 1):
         for step in (1, -1):
-            other = np.roll(z, step, axis=axis)
-            # np.roll wraps around: the first row or column has no neighbour on that side
-            edge = slice(0, 1) if step == 1 else slice(-1, None)
-            if axis == 0:
-                other[edge, :] = z[edge, :]
-            else:
-                other[:, edge] = z[:, edge]
-            jumps = np.isfinite(other) & (z - other > jump)
-            far |= jumps
-            nearer_depth = np.where(jumps, other, nearer_depth)
-            near |= np.isfinite(z) & (other - z > jump)
-    return far & (depth > 0), near & (depth > 0), nearer_depth
+            across, behind = _shifted(w, step, axis), _shifted(w, -step, axis)
+            d = w - across  # > 0: this pixel is the nearer one
+            scale = jump * np.maximum(w, across)
+            edge = (np.abs(d) > scale) & (np.abs(d - (behind - w)) > scale) & (w > 0)
+            far |= edge & (d < 0)
+            near |= edge & (d > 0)
+            nearer = np.where(edge & (d < 0), 1.0 / np.maximum(across, 1e-6), nearer).astype(np.float32)
+    return far, near, nearer
 
 
 def noisy_depth(depth: np.ndarray, K: np.ndarray, model: DepthNoiseModel, rng: np.random.Generator) -> np.ndarray:
@@ -161,7 +172,7 @@ def noisy_depth(depth: np.ndarray, K: np.ndarray, model: DepthNoiseModel, rng: n
     unit = np.sqrt(1.0 - model.correlated_share) * white + np.sqrt(model.correlated_share) * smooth
     out = depth + model.axial_sigma(depth).astype(np.float32) * unit
     # flying pixels between the two surfaces of an edge, and edge dropout
-    far, near, nearer = depth_edges(depth, model.edge_jump_m)
+    far, near, nearer = depth_edges(depth, model.edge_jump)
     flying = far & (rng.random(depth.shape) < model.flying_prob)
     t = rng.random(depth.shape).astype(np.float32)
     out = np.where(flying, t * depth + (1.0 - t) * nearer.astype(np.float32), out)

@@ -9,13 +9,16 @@ def test_unknown_task_is_a_usage_error():
     assert "unknown task" in " ".join(result.output.replace("│", " ").split())
 
 
-def test_table_prints_every_task_and_overall(capsys):
-    summary = {"mask_iou": 0.9, "chamfer_cm": 0.4, "up_err_deg": 0.1, "axis_err_deg": 2.0, "x_dir_err_deg": 9.0,
-               "center_err_cm": 0.3, "seconds": 0.7, "plan_accuracy": 1.0, "captures": 2, "failures": 0}
-    bad = dict(summary, captures=3, failures=2)
-    print_table({"elevation": 45.0, "image_size": [320, 240], "per_task": {"pour_tea": summary, "open_drawer": bad},
-                 "overall": summary})
+def test_table_prints_every_task_and_overall_with_failure_counts(capsys):
+    from omnimanip_cli.evaluation.perception_eval import summarise
+
+    objects = [{"mask_iou": 0.95, "rot_err_deg": 3.0, "upright": True},
+               {"mask_iou": None, "rot_err_deg": None, "upright": True, "missing": "mask: none"}]
+    good = summarise([{"plan_correct": True, "error": None, "seconds": 0.5}], objects[:1])
+    bad = summarise([{"plan_correct": False, "error": "segment: x", "seconds": 0.5}] * 3, objects)
+    print_table({"elevation": 45.0, "image_size": [320, 240], "depth_noise": "realsense", "seeds": [10000, 10001],
+                 "seed_set": "reporting", "per_task": {"pour_tea": good, "open_drawer": bad}, "overall": bad})
     out = capsys.readouterr().out
-    assert "pour_tea" in out and "overall" in out and "failed" in out
+    assert "pour_tea" in out and "overall" in out and "10000-10001" in out and "realsense" in out
     row = next(line for line in out.splitlines() if "open_drawer" in line)
-    assert "1/3" in row and " 2 " in row
+    assert "(0/3)" in row and "0.950 / 0.950 (1)" in row

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from omnimanip_cli.evaluation.perception_eval import METRICS, evaluate, parse_seeds, summarise
+from omnimanip_cli.evaluation.perception_eval import OBJECT_METRICS, evaluate, expected_roles, parse_seeds, summarise
 
 
 def test_parse_seeds():
@@ -14,24 +14,57 @@ def test_parse_seeds():
         parse_seeds("5-2")
 
 
-def test_summary_takes_medians_and_plan_accuracy_and_counts_failures_apart():
-    records = [{"mask_iou": 0.9, "plan_correct": True}, {"mask_iou": 0.7, "plan_correct": False},
-               {"mask_iou": None, "plan_correct": None, "error": "x"},
-               {"mask_iou": 0.0, "plan_correct": False, "error": "segment: no object matches"}]
-    s = summarise(records)
-    assert s["mask_iou"] == pytest.approx(0.8)
-    # the capture that failed before a plan was written counts as a wrong plan; the one with no verdict does not
-    assert s["plan_accuracy"] == pytest.approx(1 / 3)
-    assert s["failures"] == 2 and s["captures"] == 4
+def _obj(**kw):
+    base = {k: None for k in OBJECT_METRICS}
+    base.update(upright=True, symmetry_correct=None)
+    base.update(kw)
+    return base
+
+
+def test_summary_counts_objects_without_a_value_as_failures_beside_the_median():
+    objects = [_obj(mask_iou=0.9, rot_err_deg=4.0, symmetry_correct=True),
+               _obj(mask_iou=0.7, rot_err_deg=30.0, symmetry_correct=False),
+               _obj(missing="mask: no instance overlaps it"),
+               _obj(upright=False, mask_iou=0.5, up_err_deg=90.0)]
+    captures = [{"plan_correct": True, "error": None, "seconds": 1.0},
+                {"plan_correct": False, "error": "mesh: lost cup", "seconds": 2.0}]
+    s = summarise(captures, objects)
+    assert s["objects"] == 3 and s["mask_iou"]["median"] == pytest.approx(0.8)
+    assert s["mask_iou"]["failures"] == 1 and s["mask_iou"]["n"] == 2
+    # the failed object does not pass the rotation target
+    assert s["rot_within_10deg"] == pytest.approx(1 / 3)
+    assert s["symmetry_accuracy"] == pytest.approx(0.5) and s["symmetry_failures"] == 1
+    assert s["plan_accuracy"] == pytest.approx(0.5) and s["stage_failures"] == 1
+    # objects that do not stand upright are summarised apart
+    assert s["not_upright"]["objects"] == 1 and s["not_upright"]["up_err_deg"]["median"] == 90.0
+
+
+def test_expected_roles():
+    assert expected_roles(GT) == {"teapot": "both", "cup": "passive"}
 
 
 def test_one_capture_end_to_end(tmp_path):
     result = evaluate(["pick_cup_on_dish"], [0], image_size=(160, 120), workdir=tmp_path)
-    (rec,) = result["records"]
-    assert "error" not in rec, rec.get("error")
-    assert set(METRICS) <= set(rec)
-    assert rec["mask_iou"] > 0.7 and rec["up_err_deg"] < 5 and rec["chamfer_cm"] < 2.0
-    assert result["overall"]["captures"] == 1
+    (cap,) = result["captures"]
+    assert cap["error"] is None and cap["plan_correct"] is True
+    objects = {o["object"]: o for o in result["objects"]}
+    assert set(objects) == {"cup", "dish"} and objects["cup"]["role"] == "both"
+    assert objects["dish"]["role"] == "passive" and objects["dish"]["symmetry_true"] == "rotational"
+    for o in objects.values():
+        assert o["mask_iou"] > 0.6 and o["up_err_deg"] < 5 and o["chamfer_cm"] < 2.0, o
+    assert result["depth_noise"] == "realsense" and result["seed_set"] == "tuning"
+    assert result["overall"]["captures"] == 1 and result["overall"]["objects"] == 2
+
+
+def test_a_lost_task_object_is_a_failure_not_a_gap(tmp_path):
+    from omnimanip_cli.evaluation.perception_eval import score_objects
+    from omnimanip_cli.sim.capture import capture
+
+    run = tmp_path / "run"
+    capture("pick_cup_on_dish", 0, run, image_size=(96, 72), depth_noise="none")
+    records, plan = score_objects(run)  # no stage ran
+    assert plan is None and len(records) == 2
+    assert all(r["mask_iou"] is None and r["missing"].startswith("mask") for r in records)
 
 
 def _plan_run(tmp_path, stages):

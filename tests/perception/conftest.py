@@ -24,7 +24,8 @@ def views(scene: SyntheticScene):
 @pytest.fixture(scope="session")
 def segmentation(views) -> SceneSegmentation:
     frames, _ = views
-    return segment_scene(frames, GeometricSegmentParams())
+    # exact synthetic depth: feet join masks down to 2 mm (the default 6 mm is set for a D435-class camera)
+    return segment_scene(frames, GeometricSegmentParams(mask_min_height=0.002))
 
 
 @pytest.fixture
