@@ -13,8 +13,8 @@ How ``realsense`` was set (figures from Intel's D400 datasheet and its depth-tun
   not average away over a patch;
 - the invalid band left of a near object: background pixels the right imager cannot see (left-imager
   depth, right imager 50 mm to the right), computed from the rendered disparities;
-- flying pixels and dropout along depth discontinuities (steps over 2 percent of the distance), where the matching window
-  straddles two depths: a pixel on the far side takes a depth between the two surfaces (30 percent)
+- flying pixels and dropout along depth discontinuities (steps over 2 percent of the distance), where
+  the matching window straddles two depths: a pixel on the far side takes a depth between the two surfaces (30 percent)
   or fails the left-right check and loses its reading (30 percent); the near side, which dominates
   the window, loses 10 percent;
 - missing readings on surfaces seen at grazing angles: the chance of losing a reading rises from 0 at
