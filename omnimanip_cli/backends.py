@@ -1,7 +1,9 @@
 """Backend registry: a plain dict per stage (or per seat, e.g. "reasoner"), name -> factory.
 
 Built-in backends register on import of their stage module; third parties add theirs through the
-``omnimanip.backends`` entry point group, whose callables receive ``register``.
+``omnimanip.backends`` entry point group, whose callables receive ``register``. A backend that reads
+the simulator's privileged RUN/sim/ says so when it registers (``reads_sim=True``): the runner then
+hashes RUN/sim/ as one of the stage's inputs, whatever the backend or its config key is called.
 """
 
 from __future__ import annotations
@@ -14,15 +16,27 @@ from omnimanip_cli.errors import BadInputError
 
 Factory = Callable[..., Any]
 BACKENDS: dict[str, dict[str, Factory]] = {}
+READS_SIM: set[tuple[str, str]] = set()  # (seat, name) of the backends that read RUN/sim/
 _entry_points_loaded = False
 
 
-def register(seat: str, name: str) -> Callable[[Factory], Factory]:
+def register(seat: str, name: str, *, reads_sim: bool = False) -> Callable[[Factory], Factory]:
     def deco(factory: Factory) -> Factory:
         BACKENDS.setdefault(seat, {})[name] = factory
+        if reads_sim:
+            READS_SIM.add((seat, name))
+        else:
+            READS_SIM.discard((seat, name))
         return factory
 
     return deco
+
+
+def reads_sim(seat: str, name: str) -> bool:
+    """Whether the backend registered as ``name`` for ``seat`` reads RUN/sim/ (False when unknown)."""
+    if name not in BACKENDS.get(seat, {}):
+        _load_entry_points()
+    return (seat, name) in READS_SIM
 
 
 def _load_entry_points() -> None:

@@ -149,11 +149,14 @@ class InstancesArtifact(Artifact):
     skipped: list[str] = Field(default_factory=list, description="clusters dropped and why")
 
 
+PlanRole = Literal["active", "passive", "both"]
+
+
 class PlanObject(BaseModel):
     model_config = ConfigDict(extra="forbid")
     instance_id: int = Field(ge=1)
     label: str = Field(min_length=1)
-    role: Literal["active", "passive", "both"]
+    role: PlanRole
 
 
 class PlanStage(BaseModel):
@@ -187,7 +190,9 @@ class TaskPlanArtifact(Artifact):
 class MeshEntry(BaseModel):
     model_config = ConfigDict(extra="forbid")
     instance_id: int = Field(ge=1)
-    label: str | None = None
+    label: str | None = Field(None, description="the object's label, spelled as in task_plan.json (a plan "
+                              "object) or as the segment backend named it")
+    role: PlanRole | None = Field(None, description="the object's role in task_plan.json; null: not a task object")
     file: str = Field(description="PLY path relative to the run directory, world frame")
     vertices: int = Field(ge=0)
     faces: int = Field(ge=0)
@@ -213,7 +218,9 @@ class MeshesArtifact(Artifact):
 class ObjectPose(BaseModel):
     model_config = ConfigDict(extra="forbid")
     instance_id: int = Field(ge=1)
-    label: str | None = None
+    label: str | None = Field(None, description="spelled as in task_plan.json (a plan object) or as the "
+                              "segment backend named it")
+    role: PlanRole | None = Field(None, description="the object's role in task_plan.json; null: not a task object")
     T_world_canon: Mat4
     extents: Vec3 = Field(description="size along canonical x, y, z (z up), m")
     symmetry: Literal["rotational", "bilateral", "none"]

@@ -84,11 +84,20 @@ class MeshConfig(_Section):
     triposr: GeneratorMeshParams = GeneratorMeshParams()
 
 
-class CanonicalizeConfig(_Section):
-    backend: str = Field("geometric", description="geometric | oracle | genpose")
-    genpose_weights_path: str | None = None
+class GeometricCanonicalParams(_Section):
     surface_samples: int = Field(4000, ge=100, description="mesh surface samples for axes and sign rules")
     rotational_tolerance: float = Field(0.07, gt=0, description="max relative radius deviation of a "
                                         "rotationally symmetric object")
     bilateral_tolerance: float = Field(0.02, gt=0, description="max extra mean distance of the mirrored "
                                        "surface (over sampling noise), relative to the object size")
+
+
+class GenPoseParams(_Section):
+    weights_path: str | None = Field(None, description="local folder of a GenPose++-style checkpoint")
+    device: str = "cpu"
+
+
+class CanonicalizeConfig(_Section):
+    backend: str = Field("geometric", description="geometric | oracle | genpose")
+    geometric: GeometricCanonicalParams = GeometricCanonicalParams()
+    genpose: GenPoseParams = GenPoseParams()

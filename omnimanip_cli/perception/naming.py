@@ -1,4 +1,9 @@
-"""File-safe, unique object names from instance labels (``cup``, ``cup_2``, ``instance_3``)."""
+"""Object labels and the file names made from them.
+
+A label is spelled the same in every artifact (``recycling bin`` in task_plan.json, meshes.json and
+poses.json); only file names are made file-safe and unique (``recycling_bin.ply``, ``cup_2``,
+``instance_3``).
+"""
 
 from __future__ import annotations
 

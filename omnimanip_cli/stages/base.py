@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import ClassVar
 
 from omnimanip_cli.artifacts.rundir import RunDir
+from omnimanip_cli.backends import reads_sim
 from omnimanip_cli.config import RunConfig
 from omnimanip_cli.viz.recorder import Recorder
 
@@ -33,11 +34,12 @@ class Stage(abc.ABC):
     def backend(self, config: RunConfig) -> str:
         """The backend this configuration selects (recorded in the manifest)."""
         section = getattr(config, self.name, None)
-        return str(getattr(section, "backend", getattr(section, "checker", "default")))
+        return str(getattr(section, "backend", "default"))
 
     def reads(self, config: RunConfig) -> tuple[str, ...]:
-        """The folders whose hashes are this stage's inputs: ``requires``, plus RUN/sim/ for an oracle."""
-        extra = ("sim",) if self.backend(config) == "oracle" and "sim" not in self.requires else ()
+        """The folders whose hashes are this stage's inputs: ``requires``, plus RUN/sim/ when the chosen
+        backend registered as reading it (``register(..., reads_sim=True)``)."""
+        extra = ("sim",) if reads_sim(self.name, self.backend(config)) and "sim" not in self.requires else ()
         return (*self.requires, *extra)
 
     @abc.abstractmethod

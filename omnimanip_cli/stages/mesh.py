@@ -3,17 +3,20 @@
 Backends (``mesh.backend``): ``completion`` (symmetry completion of the fused partial cloud and a
 closed iso-surface), ``oracle`` (the simulator's meshes from RUN/sim/), ``triposr`` (single-view
 generator adapter, needs local weights). Writes meshes.json and <object>.ply (world frame).
+A task-plan object that gets no mesh fails the stage (exit 1), naming the object and why; other
+instances (obstacles) may be skipped and are listed with the reason.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from omnimanip_cli.artifacts.io import read_npz, read_ply, write_ply_atomic
-from omnimanip_cli.artifacts.models import InstancesArtifact, MeshEntry, MeshesArtifact, TaskPlanArtifact
+from omnimanip_cli.artifacts.models import InstancesArtifact, MeshEntry, MeshesArtifact, PlanObject, TaskPlanArtifact
 from omnimanip_cli.artifacts.observation import read_observation
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
@@ -48,7 +51,7 @@ def completion_backend(ctx: StageContext, job: MeshJob) -> ReconstructedMesh:
     return reconstruct(job.points, job.viewpoints, job.plane, job.frames, ctx.config.mesh.completion)
 
 
-@register("mesh", "oracle")
+@register("mesh", "oracle", reads_sim=True)
 def oracle_backend(ctx: StageContext, job: MeshJob) -> ReconstructedMesh:
     from omnimanip_cli.perception.oracle import oracle_mesh
 
@@ -68,17 +71,29 @@ def plane_of(instances: InstancesArtifact, path: object) -> Plane:
     return Plane(np.asarray(instances.plane.normal, float), float(instances.plane.offset), instances.plane.inliers)
 
 
-def instance_labels(run: RunDir) -> dict[int, str]:
-    """Instance id -> object name: the task plan's labels first, then the segment backend's labels."""
-    seg = run.stage_dir("segment")
-    instances = read_artifact(seg / "instances.json", InstancesArtifact)
+def plan_objects(run: RunDir) -> dict[int, PlanObject]:
+    """Instance id -> the task plan's object (empty when segment wrote no plan)."""
+    path = run.stage_dir("segment") / "task_plan.json"
+    if not path.is_file():
+        return {}
+    return {o.instance_id: o for o in read_artifact(path, TaskPlanArtifact).objects}
+
+
+def instance_labels(run: RunDir) -> dict[int, str | None]:
+    """Instance id -> label: the task plan's label (spelled as there), else the segment backend's."""
+    instances = read_artifact(run.stage_dir("segment") / "instances.json", InstancesArtifact)
     labels: dict[int, str | None] = {i.id: i.label for i in instances.instances}
-    plan_path = seg / "task_plan.json"
-    if plan_path.is_file():
-        for obj in read_artifact(plan_path, TaskPlanArtifact).objects:
-            if obj.instance_id in labels:
-                labels[obj.instance_id] = obj.label
-    return object_names(labels)
+    for iid, obj in plan_objects(run).items():
+        if iid in labels:
+            labels[iid] = obj.label
+    return labels
+
+
+def lost_plan_objects(plan: dict[int, PlanObject], done: set[int], why: dict[int, str], what: str) -> str | None:
+    """The failure message when a task-plan object got no ``what``, naming each one and why; else None."""
+    lost = [f"{o.label!r} (instance {iid}, {o.role}): {why.get(iid, 'not among the instances')}"
+            for iid, o in sorted(plan.items()) if iid not in done]
+    return f"task object(s) without a {what}: " + "; ".join(lost) if lost else None
 
 
 class MeshStage(Stage):
@@ -95,13 +110,16 @@ class MeshStage(Stage):
         masks = {cam: read_npz(seg_dir / f"masks_{cam}.npz", "labels", ndim=2,
                                shape=(f.height, f.width)) for cam, f in obs.cameras.items()}
         clouds = {f.name: camera_cloud(f) for f in frames}
-        names = instance_labels(ctx.run)
+        labels = instance_labels(ctx.run)
+        files = object_names(labels)
+        plan = plan_objects(ctx.run)
         backend_name = ctx.config.mesh.backend
         backend = get_backend("mesh", backend_name)
         entries: list[MeshEntry] = []
         for inst in instances.instances:
-            name = names[inst.id]
-            base = dict(instance_id=inst.id, label=name)
+            name = files[inst.id]
+            role = plan[inst.id].role if inst.id in plan else None
+            base = dict(instance_id=inst.id, label=labels[inst.id], role=role)
             if inst.flagged:
                 entries.append(MeshEntry(**base, file="", vertices=0, faces=0, watertight=False, method="none",
                                          flagged=f"segment flagged it: {inst.flagged}"))
@@ -125,6 +143,10 @@ class MeshStage(Stage):
             entries.append(MeshEntry(**base, file=f"mesh/{name}.ply", vertices=len(mesh.vertices),
                                      faces=len(mesh.faces), watertight=mesh.watertight, method=mesh.method,
                                      completion=mesh.completion))
+        lost = lost_plan_objects(plan, {e.instance_id for e in entries if e.file},
+                                 {e.instance_id: e.flagged or "no mesh" for e in entries}, "mesh")
+        if lost:
+            raise StageFailed(f"mesh: {lost}")
         if not any(e.file for e in entries):
             reasons = "; ".join(f"{e.label}: {e.flagged}" for e in entries) or "no instances"
             raise StageFailed(f"mesh: no instance could be meshed ({reasons})")
@@ -136,7 +158,7 @@ class MeshStage(Stage):
             if not entry.file:
                 continue
             v, f = read_ply(run.root / entry.file)
-            rec.mesh(f"/mesh/{entry.label or entry.instance_id}", v, f, color=mark_color(entry.instance_id))
+            rec.mesh(f"/mesh/{Path(entry.file).stem}", v, f, color=mark_color(entry.instance_id))
 
 
 STAGE = MeshStage()

@@ -33,7 +33,7 @@ def geometric_backend(ctx: StageContext, obs: Observation) -> SceneSegmentation:
     return segment_scene(list(obs.cameras.values()), ctx.config.segment.geometric)
 
 
-@register("segment", "oracle")
+@register("segment", "oracle", reads_sim=True)
 def oracle_backend(ctx: StageContext, obs: Observation) -> SceneSegmentation:
     from omnimanip_cli.perception.oracle import oracle_segmentation
 

@@ -54,6 +54,21 @@ def test_poses_are_upright_rigid_and_match_the_canonical_meshes(segmented: RunDi
     assert "rotational" in {p.symmetry for p in poses.objects}  # the can
 
 
+def test_poses_carry_label_and_role_and_a_lost_task_object_fails(segmented: RunDir, tmp_path: Path) -> None:
+    from omnimanip_cli.artifacts.store import write_artifact
+    from omnimanip_cli.errors import StageFailed
+
+    run = copy_run(segmented, tmp_path / "run")
+    meshes = run_mesh(run)
+    poses = {p.instance_id: p for p in run_canon(run).objects}
+    assert poses[2].label == "cup" and poses[2].role == "both" and poses[1].role is None
+    plan_entry = next(m for m in meshes.meshes if m.instance_id == 2)
+    plan_entry.file, plan_entry.flagged = "", "too few points"
+    write_artifact(run.stage_dir("mesh") / "meshes.json", meshes)
+    with pytest.raises(StageFailed, match=r"without a pose: 'cup' \(instance 2, both\): no mesh \(too few points\)"):
+        run_canon(run)
+
+
 def test_genpose_is_not_built_and_says_so(segmented: RunDir, tmp_path: Path) -> None:
     run = copy_run(segmented, tmp_path / "run")
     run_mesh(run)

@@ -9,7 +9,7 @@ import pytest
 import trimesh
 
 from omnimanip_cli.artifacts.io import read_ply
-from omnimanip_cli.artifacts.models import InstancesArtifact, MeshesArtifact
+from omnimanip_cli.artifacts.models import InstancesArtifact, MeshesArtifact, TaskPlanArtifact
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.config import RunConfig
@@ -44,30 +44,46 @@ def test_every_instance_gets_a_closed_world_mesh(segmented: RunDir, tmp_path: Pa
         assert np.linalg.norm(v.mean(axis=0)[:2] - centre[:2]) < 0.03  # world frame, where the object is
 
 
-def test_sparse_instance_is_flagged_not_fatal(segmented: RunDir, tmp_path: Path) -> None:
-    run = copy_run(segmented, tmp_path / "run")
-    config = RunConfig.model_validate({"mesh": {"completion": {"min_points": 400}}})
-    meshes = run_mesh(run, config)
-    flagged = [m for m in meshes.meshes if m.flagged]
-    assert flagged and all(m.file == "" and "min_points" in m.flagged for m in flagged)
-    assert any(m.file for m in meshes.meshes)
-
-
-def test_all_instances_too_sparse_fails_the_stage(segmented: RunDir, tmp_path: Path) -> None:
-    run = copy_run(segmented, tmp_path / "run")
-    config = RunConfig.model_validate({"mesh": {"completion": {"min_points": 10 ** 7}}})
-    with pytest.raises(StageFailed, match="no instance could be meshed"):
-        run_mesh(run, config)
-
-
-def test_segment_flag_is_carried(segmented: RunDir, tmp_path: Path) -> None:
-    run = copy_run(segmented, tmp_path / "run")
+def _flag(run: RunDir, instance_id: int, why: str) -> None:
     path = run.stage_dir("segment") / "instances.json"
     inst = read_artifact(path, InstancesArtifact)
-    inst.instances[0].flagged = "seen by 1 pixel"
+    next(i for i in inst.instances if i.id == instance_id).flagged = why
     write_artifact(path, inst)
+
+
+def test_entries_carry_the_plan_label_and_role(segmented: RunDir, tmp_path: Path) -> None:
+    run = copy_run(segmented, tmp_path / "run")
     meshes = run_mesh(run)
-    assert meshes.meshes[0].flagged and "1 pixel" in meshes.meshes[0].flagged
+    by_id = {m.instance_id: m for m in meshes.meshes}
+    assert by_id[1].label == "cup" and by_id[1].role == "both" and by_id[1].file == "mesh/cup.ply"
+    assert by_id[2].role is None and by_id[2].file == "mesh/instance_2.ply"
+
+
+def test_plan_labels_are_spelled_as_in_the_plan_and_files_are_safe(segmented: RunDir, tmp_path: Path) -> None:
+    run = copy_run(segmented, tmp_path / "run")
+    path = run.stage_dir("segment") / "task_plan.json"
+    plan = read_artifact(path, TaskPlanArtifact)
+    plan.objects[0].label = "recycling bin"
+    write_artifact(path, plan)
+    entry = next(m for m in run_mesh(run).meshes if m.instance_id == plan.objects[0].instance_id)
+    assert entry.label == "recycling bin" and entry.file == "mesh/recycling_bin.ply"
+
+
+def test_a_flagged_obstacle_is_listed_not_fatal(segmented: RunDir, tmp_path: Path) -> None:
+    run = copy_run(segmented, tmp_path / "run")
+    _flag(run, 3, "seen by 1 pixel")
+    entry = next(m for m in run_mesh(run).meshes if m.instance_id == 3)
+    assert entry.file == "" and "1 pixel" in entry.flagged
+
+
+def test_a_task_object_without_a_mesh_fails_the_stage_naming_it(segmented: RunDir, tmp_path: Path) -> None:
+    run = copy_run(segmented, tmp_path / "run")
+    _flag(run, 1, "cut by the image border in every camera that sees it: partly out of view")
+    with pytest.raises(StageFailed, match=r"'cup' \(instance 1, both\): segment flagged it: cut by the image"):
+        run_mesh(run)
+    config = RunConfig.model_validate({"mesh": {"completion": {"min_points": 10 ** 7}}})
+    with pytest.raises(StageFailed, match="'cup'.*fewer than min_points"):
+        run_mesh(copy_run(segmented, tmp_path / "run2"), config)
 
 
 def test_triposr_without_weights_names_what_to_download(segmented: RunDir, tmp_path: Path) -> None:
