@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
+from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.protocol import CameraFrame
 from omnimanip_cli.perception.plane import Plane
@@ -51,6 +52,23 @@ def robust_color(colors: np.ndarray) -> np.ndarray:
     return colors[value >= np.median(value)].mean(axis=0)
 
 
+FOOTPRINT_RADIUS = 0.01  # m
+FOOTPRINT_MIN_NEIGHBOURS = 4
+FOOTPRINT_MIN_DENSITY = 0.1  # of the median neighbour count
+
+
+def dense_footprint(local: np.ndarray) -> np.ndarray:
+    """Mask of the points whose neighbourhood in the footprint plane is not much sparser than the
+    object's: a noisy depth camera leaves stray readings (flying pixels, table noise) near an object,
+    and a few of them would stretch its bounding box."""
+    if len(local) < 4 * FOOTPRINT_MIN_NEIGHBOURS:
+        return np.ones(len(local), bool)
+    tree = cKDTree(local[:, :2])
+    counts = tree.query_ball_point(local[:, :2], FOOTPRINT_RADIUS, return_length=True)
+    keep = counts > max(FOOTPRINT_MIN_NEIGHBOURS, FOOTPRINT_MIN_DENSITY * float(np.median(counts)))
+    return keep if keep.sum() >= 3 else np.ones(len(local), bool)
+
+
 def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray | None = None,
                       frames: Sequence[CameraFrame] | None = None) -> ShapeDescriptors:
     """Gravity-aligned oriented box (min-area rectangle of the footprint) and the cavity test.
@@ -61,7 +79,7 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     """
     T = plane.frame(points.mean(axis=0))
     local = (points - T[:3, 3]) @ T[:3, :3]
-    (cx, cy), (w, h), angle = cv2.minAreaRect(local[:, :2].astype(np.float32))
+    (cx, cy), (w, h), angle = cv2.minAreaRect(local[dense_footprint(local), :2].astype(np.float32))
     a = np.radians(angle)
     d1 = np.array([np.cos(a), np.sin(a)])
     d2 = np.array([-np.sin(a), np.cos(a)])
