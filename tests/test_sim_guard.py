@@ -14,7 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from omnimanip_cli.backends import register, reads_sim
+from omnimanip_cli.backends import reads_sim, register
 from omnimanip_cli.config import RunConfig
 from omnimanip_cli.stages.registry import get_stage
 
@@ -32,7 +32,8 @@ for root in sys.argv[1:]:
     results = run_pipeline(run, config, ["segment", "mesh", "canonicalize"])
     assert all(r.outcome == "ran" for r in results), [(r.stage, r.error) for r in results]
     hashes[root] = {s: run.hash_tree(run.stage_dir(s)) for s in ("segment", "mesh", "canonicalize")}
-print(json.dumps({"hashes": hashes, "sim_imported": sorted(m for m in sys.modules if m.startswith("omnimanip_cli.sim"))}))
+sim = sorted(m for m in sys.modules if m.startswith("omnimanip_cli.sim"))
+print(json.dumps({"hashes": hashes, "sim_imported": sim}))
 """
 
 
