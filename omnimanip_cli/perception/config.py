@@ -18,7 +18,7 @@ class GeometricSegmentParams(_Section):
     up_tolerance_deg: float = Field(30.0, gt=0, le=90)
     min_height: float = Field(0.008, ge=0, description="points lower than this above the plane are the table")
     max_height: float = Field(0.6, gt=0, description="points higher than this above the plane are ignored")
-    mask_min_height: float = Field(0.002, ge=0, description="pixels this high above the plane may join a "
+    mask_min_height: float = Field(0.006, ge=0, description="pixels this high above the plane may join a "
                                    "mask (the foot of an object below min_height)")
     cluster_eps: float = Field(0.022, gt=0, description="clustering neighbourhood, m")
     merge_gap: float = Field(0.07, ge=0, description="clusters of one colour this close join when no camera saw "
@@ -84,11 +84,20 @@ class MeshConfig(_Section):
     triposr: GeneratorMeshParams = GeneratorMeshParams()
 
 
-class CanonicalizeConfig(_Section):
-    backend: str = Field("geometric", description="geometric | oracle | genpose")
-    genpose_weights_path: str | None = None
+class GeometricCanonicalParams(_Section):
     surface_samples: int = Field(4000, ge=100, description="mesh surface samples for axes and sign rules")
     rotational_tolerance: float = Field(0.07, gt=0, description="max relative radius deviation of a "
                                         "rotationally symmetric object")
     bilateral_tolerance: float = Field(0.02, gt=0, description="max extra mean distance of the mirrored "
                                        "surface (over sampling noise), relative to the object size")
+
+
+class GenPoseParams(_Section):
+    weights_path: str | None = Field(None, description="local folder of a GenPose++-style checkpoint")
+    device: str = "cpu"
+
+
+class CanonicalizeConfig(_Section):
+    backend: str = Field("geometric", description="geometric | oracle | genpose")
+    geometric: GeometricCanonicalParams = GeometricCanonicalParams()
+    genpose: GenPoseParams = GenPoseParams()
