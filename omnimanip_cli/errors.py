@@ -43,13 +43,13 @@ class LockedError(ArtifactError):
 class StageFailed(Exception):
     """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed.
 
-    ``keep_outputs``: what the stage wrote still replaces its folder (marked failed in the manifest), for a
-    stage whose failure is itself a record worth keeping (an execution that did not succeed)."""
+    ``keep_outputs``: what the stage wrote before failing (a log of what it tried, a record of the failure)
+    replaces RUN/<stage>/ all the same, so the failure can be inspected; the manifest still says failed."""
 
     exit_code = 1
 
-    def __init__(self, *args: object, keep_outputs: bool = False) -> None:
-        super().__init__(*args)
+    def __init__(self, message: str, *, keep_outputs: bool = False) -> None:
+        super().__init__(message)
         self.keep_outputs = keep_outputs
 
 

@@ -130,11 +130,13 @@ def execute_stage(run: RunDir, stage: Stage, config: RunConfig,
     try:
         stage.run(StageContext(run=run, config=config, out=staging, progress=progress, environment=environment))
         _swap_in(run, stage.name)
-    except (StageFailed, ArtifactError) as e:
-        error, code = str(e), getattr(e, "exit_code", 1)
-        if getattr(e, "keep_outputs", False):  # the failure's record replaces the last outputs
+    except StageFailed as e:
+        error, code = str(e), e.exit_code
+        if e.keep_outputs:  # the failure's record replaces the last outputs
             _swap_in(run, stage.name)
             kept = True
+    except ArtifactError as e:
+        error, code = str(e), e.exit_code
     except Exception as e:  # an algorithm bug: record it, fail the stage, keep the old outputs
         error, code = f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=6)}", 1
     finally:
