@@ -20,8 +20,9 @@ def print_report(result: dict[str, Any]) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"end-to-end, elevation {result['settings']['elevation']:g} deg, seeds "
-                        f"{result['settings']['seeds'][0]}-{result['settings']['seeds'][-1]}")
+    settings = result["settings"]
+    table = Table(title=f"end-to-end, elevation {settings['elevation']:g} deg, depth noise {settings['depth_noise']}, "
+                        f"seeds {settings['seeds'][0]}-{settings['seeds'][-1]}")
     for col in ("task", "success", "failures (stage: count)", "plan s", "exec s", "re-plans", "track mm"):
         table.add_column(col)
     rows = [*result["per_task"].items(), *result["groups"].items(), ("overall", result["overall"])]
@@ -44,6 +45,7 @@ def trials(
     seed_start: int = typer.Option(10000, "--seed-start", help="first seed (reporting seeds are 10000-10999)"),
     elevation: float = typer.Option(45.0, "--elevation", help="third-person camera elevation, degrees"),
     size: str = typer.Option("320x240", "--size", help="image size WIDTHxHEIGHT"),
+    depth_noise: str = typer.Option("realsense", "--depth-noise", help="sensor noise: none, realsense, heavy"),
     config: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
     set_: list[str] = typer.Option([], "--set", help="config override section.key=value (repeatable)"),
     out: Path = typer.Option(Path("runs/bench"), "--out", help="run directories go to OUT/<task>/seed_<seed>"),
@@ -67,6 +69,10 @@ def trials(
                                  param_hint="--tasks")
     if not 0.0 <= elevation <= 90.0:
         raise typer.BadParameter(f"{elevation} deg is outside 0..90", param_hint="--elevation")
+    from omnimanip_cli.sim.depth_noise import NOISE_LEVELS
+
+    if depth_noise not in NOISE_LEVELS:
+        raise typer.BadParameter(f"{depth_noise!r} is not one of {', '.join(NOISE_LEVELS)}", param_hint="--depth-noise")
     try:
         image_size = parse_size(size)
         cfg = resolve_config(config, set_)
@@ -96,11 +102,11 @@ def trials(
                 bar.advance(job)
 
             result = run_bench(chosen, seeds, out, cfg, elevation=elevation, image_size=image_size,
-                               json_path=json_path, on_trial=on_trial,
+                               depth_noise=depth_noise, json_path=json_path, on_trial=on_trial,
                                progress=lambda m: bar.update(job, description=m[:60]))
     else:
-        result = run_bench(chosen, seeds, out, cfg, elevation=elevation, image_size=image_size, json_path=json_path,
-                           on_trial=lambda r: typer.echo(line(r)))
+        result = run_bench(chosen, seeds, out, cfg, elevation=elevation, image_size=image_size,
+                           depth_noise=depth_noise, json_path=json_path, on_trial=lambda r: typer.echo(line(r)))
     print_report(result)
     if json_path is not None:
         typer.echo(f"wrote {json_path}")

@@ -66,14 +66,15 @@ def _execution_failure(ex: ExecutionArtifact) -> tuple[str, str]:
 
 
 def run_trial(task: str, seed: int, run_dir: Path, config: RunConfig, *, elevation: float,
-              image_size: tuple[int, int], progress: Callable[[str], None] = lambda m: None) -> TrialResult:
+              image_size: tuple[int, int], depth_noise: str = "realsense",
+              progress: Callable[[str], None] = lambda m: None) -> TrialResult:
     """Capture, all stages, execution; never raises for a failed stage (that is the trial's result)."""
     from omnimanip_cli import runner
     from omnimanip_cli.sim.capture import capture
 
     if run_dir.exists():
         shutil.rmtree(run_dir)
-    capture(task, seed, run_dir, elevation=elevation, image_size=image_size)
+    capture(task, seed, run_dir, elevation=elevation, image_size=image_size, depth_noise=depth_noise)
     run = RunDir(run_dir)
     write_text_atomic(run.config_path, dump_config(config))
     result = TrialResult(task=task, seed=seed, run_dir=str(run_dir), success=False)
@@ -149,19 +150,20 @@ def report(results: list[TrialResult], settings: dict[str, Any]) -> dict[str, An
 
 
 def run_bench(tasks: Iterable[str], seeds: Iterable[int], out_dir: Path, config: RunConfig, *, elevation: float,
-              image_size: tuple[int, int], json_path: Path | None = None,
+              image_size: tuple[int, int], depth_noise: str = "realsense", json_path: Path | None = None,
               on_trial: Callable[[TrialResult], None] = lambda r: None,
               progress: Callable[[str], None] = lambda m: None) -> dict[str, Any]:
     """Every task at every seed; the report is rewritten after each trial (a long run can be read while it goes)."""
     seeds = list(seeds)
     settings = {"tasks": list(tasks), "seeds": seeds, "elevation": elevation, "image_size": list(image_size),
+                "depth_noise": depth_noise,
                 "out": str(out_dir), "config": config.model_dump(mode="json")}
     results: list[TrialResult] = []
     t0 = time.perf_counter()
     for task in settings["tasks"]:
         for seed in seeds:
             r = run_trial(task, seed, Path(out_dir) / task / f"seed_{seed}", config, elevation=elevation,
-                          image_size=image_size, progress=progress)
+                          image_size=image_size, depth_noise=depth_noise, progress=progress)
             results.append(r)
             on_trial(r)
             if json_path is not None:

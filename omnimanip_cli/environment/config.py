@@ -26,12 +26,17 @@ class TrackingConfig(_Section):
     iterations: int = Field(12, ge=1, description="ICP iterations per pass")
     recrops: int = Field(3, ge=0, description="crop again around the new estimate this often while it moves")
     min_points: int = Field(25, ge=3, description="fewer observed points than this: the object is not seen")
-    min_fitness: float = Field(0.45, ge=0, le=1, description="share of cropped points within the finest "
+    max_points: int = Field(600, ge=10, description="at most this many observed points per object and update "
+                            "(an even random subset after the voxel grid): ICP's cost stays bounded for a large object")
+    min_fitness: float = Field(0.3, ge=0, le=1, description="share of cropped points within the finest "
                                "correspondence distance below which the object is lost (recovery search)")
-    recover_radius: float = Field(0.12, ge=0, description="a lost object is searched for this far around "
-                                  "its last pose, m (0: no search)")
+    recover_radius: float = Field(0.12, ge=0, description="a lost object (not one in the hand) is searched for "
+                                  "this far around its last pose, m (0: no search)")
+    recover_clusters: int = Field(3, ge=1, description="the best places found there each seed one fit")
     plane_margin: float = Field(0.004, ge=0, description="points this close to the support plane are the "
                                 "table, m")
+    smoothing: float = Field(0.5, gt=0, le=1, description="weight of a new measurement that moved less than the "
+                             "re-target thresholds (sensor noise); a larger move is taken as it is")
 
 
 class DisplaceDevice(_Section):
@@ -63,6 +68,8 @@ class SlipDevice(_Section):
 class SimExecuteConfig(_Section):
     image_size: list[int] | None = Field(None, min_length=2, max_length=2, description="WIDTH, HEIGHT of "
                                          "the rebuilt scene's cameras; null: the capture's")
+    depth_noise: str | None = Field(None, description="sensor noise of every observation during the episode: "
+                                    "none | realsense | heavy; null: the capture's (RUN/sim/scene.json)")
     displace: DisplaceDevice = DisplaceDevice()
     slip: SlipDevice = SlipDevice()
 
@@ -83,10 +90,13 @@ class ExecuteConfig(_Section):
                                  "nothing (0..1 of the stroke)")
     retreat: float = Field(0.10, ge=0, description="before re-perceiving, open and rise this far, m")
     settle_seconds: float = Field(0.5, ge=0, description="wait after the last waypoint before judging")
-    resolve_translation: float = Field(0.01, gt=0, description="a tracked pose this far from the one the plan "
-                                       "assumed re-targets the remaining waypoints, m")
-    resolve_rotation_deg: float = Field(5.0, gt=0, description="the same for rotation, degrees")
+    resolve_translation: float = Field(0.015, gt=0, description="a tracked pose this far from the one the plan "
+                                       "assumed, in two updates in a row, re-targets the remaining waypoints, m")
+    resolve_rotation_deg: float = Field(8.0, gt=0, description="the same for rotation, degrees")
     correction_speed: float = Field(0.15, gt=0, description="a re-target is blended in at this speed, m/s")
+    in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked farther than this from its "
+                                     "grasp is a tracking error, not a slip (a slip that far drops it), m")
+    in_hand_max_turn_deg: float = Field(30.0, gt=0, description="the same for rotation, degrees")
     frame_interval: float = Field(0.5, gt=0, description="camera images are kept in log.npz this often (s)")
     tracking: TrackingConfig = TrackingConfig()
     sim: SimExecuteConfig = SimExecuteConfig()

@@ -53,7 +53,7 @@ StageListener = Callable[[int], None]  # told when a stage starts (evaluation de
 
 OBJECT_ACTIONS = ("lift", "place", "fit", "insert", "pour", "hammer")  # actions with a held, active object
 FREEZE_PHASES = frozenset(PHASES.index(p) for p in ("close", "lift", "motion", "release", "retreat", "hold"))
-RELEASE = PHASES.index("release")
+CLOSING_IN = frozenset(PHASES.index(p) for p in ("grasp", "close"))
 
 
 class StageCheckFailed(Exception):
@@ -144,6 +144,8 @@ class Executor:
         self._in_hand: np.ndarray | None = None  # tracked T_tcp_object of the held object
         self._in_hand_reference: np.ndarray | None = None
         self._in_hand_applied: np.ndarray | None = None
+        self._in_hand_grasp: np.ndarray | None = None  # the planned grasp, the bound of plausible in-hand poses
+        self._rejected = 0  # in-hand measurements found implausible
         self._tracker = None
         if self.closed_loop and plan.objects:
             models = {k: object_model(k, o.vertices, o.faces, o.symmetry, self.config.tracking.model_points)
@@ -153,6 +155,7 @@ class Executor:
         self._track0 = {k: T.copy() for k, T in self._planned.items()}
         self._next_track = self.env.time
         self._frozen = False
+        self._pending: dict[str, np.ndarray] = {}  # a move seen once, waiting for confirmation
 
     def _step_of(self, stage: int) -> PlanStep:
         return self.plan.steps[stage]
@@ -302,6 +305,7 @@ class Executor:
             if self._held is not None and step.T_tcp_object is not None:
                 P = np.asarray(step.T_tcp_object, float)
                 self._in_hand = self._in_hand_reference = self._in_hand_applied = P.copy()
+                self._in_hand_grasp = P.copy()
             self.log.note(self.env.time, f"stage {self._stage}: holding {self._held} (opening {opening:.3f})")
         elif not closing and self._held is not None and target > self.config.empty_opening:
             self.log.note(self.env.time, f"stage {self._stage}: released {self._held}")
@@ -309,7 +313,7 @@ class Executor:
             if self._held in self._estimate:  # what lies where it was let go is the new reference
                 self._reference[self._held] = self._estimate[self._held].copy()
             self._held = None
-            self._in_hand = self._in_hand_reference = self._in_hand_applied = None
+            self._in_hand = self._in_hand_reference = self._in_hand_applied = self._in_hand_grasp = None
 
     def _hold(self, seconds: float) -> None:
         cfg = self.config
@@ -368,7 +372,9 @@ class Executor:
         assert self._tracker is not None
         obs = self.env.observe()
         self._observe_frame(obs=obs)
-        predicted = {}
+        # ICP starts where an object should be: a held one with the hand, a resting one where it was last taken
+        # to be (not its last estimate: from there, noise random-walks a badly fitting mesh away)
+        predicted = {k: T for k, T in self._reference.items() if k not in self._lifted}
         if self._held is not None and self._in_hand is not None and self._held in self._estimate:
             predicted[self._held] = T_tcp @ self._in_hand
         # 6D for what is or was in the hand (a released object may come to rest anywhere), planar for the rest
@@ -378,9 +384,12 @@ class Executor:
         seen = {}
         for name, r in results.items():
             seen[name] = r.seen
-            self._estimate[name] = r.pose
-        if self._held is not None and results.get(self._held) is not None and results[self._held].seen:
-            self._in_hand = invert(T_tcp) @ results[self._held].pose
+            if name == self._held:
+                self._update_in_hand(r.pose if r.seen else None, T_tcp)
+            elif r.seen:
+                self._estimate[name] = self._filtered(self._estimate[name], r.pose)
+            if self._tracker is not None:
+                self._tracker.set_pose(name, self._estimate[name])
         self._retarget(record)
         self.log.track_time.append(self.env.time)
         self.log.track_pose.append({k: self._estimate[k].copy() for k in results})
@@ -392,13 +401,43 @@ class Executor:
             self.log.track_error_mm.append(errors)
             record.errors += [e for e in errors.values() if np.isfinite(e)]
 
+    def _filtered(self, previous: np.ndarray, measured: np.ndarray) -> np.ndarray:
+        """A small change is mostly sensor noise: blend it in; a large one is a move: take it."""
+        if self._moved(measured, previous):
+            return measured.copy()
+        return interpolate(previous, measured, self.config.tracking.smoothing)
+
+    def _update_in_hand(self, measured: np.ndarray | None, T_tcp: np.ndarray) -> None:
+        """The held object's pose in the hand from a tracked pose, unless it is implausible: a grasp does not
+        move by more than ``in_hand_max_shift`` / ``in_hand_max_turn_deg`` without the fingers closing."""
+        held, cfg = self._held, self.config
+        assert held is not None
+        if self._in_hand is not None and measured is not None:
+            A = invert(T_tcp) @ measured
+            grasp = self._in_hand_reference if self._in_hand_grasp is None else self._in_hand_grasp
+            shift, turn = pose_change(A, grasp) if grasp is not None else (0.0, 0.0)
+            if shift <= cfg.in_hand_max_shift and turn <= cfg.in_hand_max_turn_deg:
+                self._in_hand = interpolate(self._in_hand, A, cfg.tracking.smoothing)
+            else:
+                self._rejected += 1
+        if self._in_hand is not None:
+            self._estimate[held] = T_tcp @ self._in_hand
+
     def _to_track(self) -> list[str]:
         """What this and later stages act on or relative to, and what is in the hand; not what was just let go."""
         names = {p for p in self.plan.passive[self._stage:] if p is not None}
         names |= {s.held_object for s in self.plan.steps[self._stage:] if s.held_object is not None}
         if self._held is not None:
             names.add(self._held)
-        return [n for n in self.plan.objects if n in names and n not in self._released]
+        return [n for n in self.plan.objects if n in names and n not in self._released | self._untracked()]
+
+    def _untracked(self) -> set[str]:
+        """The object a grasp stage is closing in on: from its final approach until it is held the hand
+        hides and touches it, and the tracker would follow the fingers."""
+        step = self._step_of(self._stage)
+        if step.action == "grasp" and self._held is None and self._phase in CLOSING_IN and step.grasp is not None:
+            return {step.grasp.object}
+        return set()
 
     def _tracking_error(self, name: str, truth: dict[str, np.ndarray]) -> float:
         """Mean distance (mm) between the mesh's points moved by the tracked motion and by the true one
@@ -418,21 +457,37 @@ class Executor:
         d, a = pose_change(Ta, Tb)
         return d > self.config.resolve_translation or a > self.config.resolve_rotation_deg
 
+    def _confirmed(self, key: str, T_now: np.ndarray, T_reference: np.ndarray) -> np.ndarray | None:
+        """A pose that moved past the thresholds in two updates in a row that agree with each other (noise
+        or a wrong match rarely does twice alike; a push does): the mean of the two, else None."""
+        if not self._moved(T_now, T_reference):
+            self._pending.pop(key, None)
+            return None
+        previous = self._pending.pop(key, None)
+        if previous is None or self._moved(T_now, previous):
+            self._pending[key] = T_now.copy()
+            return None
+        return interpolate(previous, T_now, 0.5)
+
     def _retarget(self, record: _StageRecord) -> None:
         if self._frozen:
             return
         stage = self._stage
         passive = self.plan.passive[stage] if stage < len(self.plan.passive) else None
-        if passive is not None and passive != self._held and passive in self._estimate:
-            if self._moved(self._estimate[passive], self._reference[passive]):
-                self._reference[passive] = self._estimate[passive].copy()
-                self._correction[passive] = self._reference[passive] @ invert(self._planned[passive])
+        if passive is not None and passive != self._held and passive in self._estimate \
+                and passive not in self._untracked():
+            moved = self._confirmed(passive, self._estimate[passive], self._reference[passive])
+            if moved is not None:
+                self._reference[passive] = moved
+                self._correction[passive] = moved @ invert(self._planned[passive])
                 self._count_resolve(record, f"{passive} moved: stage {stage} re-targeted")
         step = self._step_of(stage)
         if step.action in OBJECT_ACTIONS and self._held is not None and self._in_hand is not None \
-                and self._in_hand_reference is not None and self._moved(self._in_hand, self._in_hand_reference):
-            self._in_hand_reference = self._in_hand.copy()
-            self._count_resolve(record, f"{self._held} moved in the hand: stage {stage} re-targeted")
+                and self._in_hand_reference is not None:
+            moved = self._confirmed("in hand", self._in_hand, self._in_hand_reference)
+            if moved is not None:
+                self._in_hand_reference = moved
+                self._count_resolve(record, f"{self._held} moved in the hand: stage {stage} re-targeted")
 
     def _count_resolve(self, record: _StageRecord, text: str) -> None:
         self.resolves += 1
@@ -471,7 +526,7 @@ class Executor:
         cfg, env = self.config, self.env
         self._frozen = True
         self._held = None
-        self._in_hand = self._in_hand_reference = self._in_hand_applied = None
+        self._in_hand = self._in_hand_reference = self._in_hand_applied = self._in_hand_grasp = None
         if self._command_grip < 1.0:
             self._gripper_to_open()
         up = self._command_pose.copy()

@@ -20,9 +20,7 @@ def backproject_pixels(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np
 
 def to_world(points_cam: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
     T = np.asarray(T_world_cam, float)
-    # einsum, not BLAS: a threaded BLAS product of a 3-column array gains nothing and, on a loaded machine,
-    # stalls for tens of milliseconds (measured in the tracker: 47 ms against 1 ms)
-    return np.einsum("ij,kj->ik", np.asarray(points_cam, float), T[:3, :3]) + T[:3, 3]
+    return np.asarray(points_cam, float) @ T[:3, :3].T + T[:3, 3]
 
 
 def backproject(depth: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray, stride: int = 1

@@ -9,7 +9,9 @@ caller excludes (the robot's own hand), and for each object:
 2. runs point-to-plane ICP (open3d, Tukey loss) from the predicted pose through passes of shrinking
    correspondence distance, and crops again around the new estimate while it keeps moving;
 3. when too few cropped points fit the mesh (the object jumped, or was pushed), searches around the
-   last pose: clusters of the points in ``recover_radius`` each seed an ICP, the best fit wins.
+   last pose, in the support plane: the model shifted over a grid of rings out to ``recover_radius``
+   is scored by the observed points on its surface, the best few seed an ICP, the fit with the most
+   inliers wins (not for a held object: it is where the hand is).
 
 An object resting on the support plane (every object not in ``held``) is tracked in the plane: its
 height and tilt stay as predicted, only its position along the plane and its turn about the plane's
@@ -36,7 +38,7 @@ from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.config import TrackingConfig
 from omnimanip_cli.environment.protocol import CameraFrame, Observation
-from omnimanip_cli.geometry.camera import backproject
+from omnimanip_cli.geometry.camera import backproject_pixels
 from omnimanip_cli.geometry.transforms import axis_angle, invert, rotation_between
 from omnimanip_cli.perception.pointcloud import voxel_downsample
 
@@ -95,15 +97,24 @@ def observed_cloud(frames: list[CameraFrame], max_width: int) -> np.ndarray:
     """World points of every camera's depth, each image subsampled to at most ``max_width`` across."""
     clouds = []
     for f in frames:
-        stride = max(1, int(np.ceil(f.width / max_width)))
-        pts, _ = backproject(f.depth, f.K, f.T_world_cam, stride=stride)
-        clouds.append(pts)
+        s = max(1, int(np.ceil(f.width / max_width)))
+        K = np.asarray(f.K, float)
+        K_sub = np.array([[K[0, 0] / s, 0, K[0, 2] / s], [0, K[1, 1] / s, K[1, 2] / s], [0, 0, 1]])
+        cam, _ = backproject_pixels(np.asarray(f.depth)[::s, ::s], K_sub)
+        T = np.asarray(f.T_world_cam, float)
+        clouds.append(_rotate(cam, T[:3, :3]) + T[:3, 3])
     return np.concatenate(clouds) if clouds else np.zeros((0, 3))
 
 
+def _rotate(points: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """``points @ R.T`` column by column: a threaded BLAS product of a 3-column array gains nothing and, on
+    a loaded machine, stalled for tens of milliseconds (47 ms against 1 ms, measured in the tracker)."""
+    return points[:, :1] * R[:, 0] + points[:, 1:2] * R[:, 1] + points[:, 2:3] * R[:, 2]
+
+
 def _to_local(points: np.ndarray, T_world_frame: np.ndarray) -> np.ndarray:
-    """World points in the frame's coordinates (einsum: see geometry.camera.to_world)."""
-    return np.einsum("ij,jk->ik", points - T_world_frame[:3, 3], T_world_frame[:3, :3])
+    """World points in the frame's coordinates."""
+    return _rotate(points - T_world_frame[:3, 3], T_world_frame[:3, :3].T)
 
 
 def _inside(points: np.ndarray, T_world_frame: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -230,7 +241,10 @@ class PoseTracker:
             theirs, _ = om.tree.query(_to_local(sel[near], To))
             idx = np.flatnonzero(near)
             keep[idx[theirs < mine[near]]] = False
-        return sel[keep]
+        sel = sel[keep]
+        if len(sel) > self.config.max_points:  # seeded: the same cloud gives the same subset
+            sel = sel[np.random.default_rng(len(sel)).choice(len(sel), self.config.max_points, replace=False)]
+        return sel
 
     def _translate(self, name: str, points: np.ndarray, T_init: np.ndarray, planar: bool, steps: int = 8
                    ) -> np.ndarray:
@@ -292,38 +306,50 @@ class PoseTracker:
 
     def _recover(self, name: str, points: np.ndarray, prior: np.ndarray, priors: dict[str, np.ndarray],
                  planar: bool) -> tuple[np.ndarray, int, float, float] | None:
+        """Search the plane around the last pose: score shifted copies of the model on a grid of rings by how
+        many observed points lie on their surface, then fit from the best few."""
         cfg = self.config
         m = self.models[name]
-        centre_local = 0.5 * (m.lo + m.hi)
-        centre = prior[:3, :3] @ centre_local + prior[:3, 3]
-        near = points[np.linalg.norm(points - centre, axis=1) < cfg.recover_radius + 0.5 * np.linalg.norm(
-            m.hi - m.lo)]
+        assert self.plane is not None
+        normal = self.plane[0] / np.linalg.norm(self.plane[0])
+        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        v = np.cross(normal, u)
+        centre = prior[:3, :3] @ (0.5 * (m.lo + m.hi)) + prior[:3, 3]
+        reach = cfg.recover_radius + 0.5 * float(np.linalg.norm(m.hi - m.lo))
+        near = points[np.linalg.norm(points - centre, axis=1) < reach]
         near = near[voxel_downsample(near, 2 * cfg.voxel)] if len(near) else near
         if len(near) < cfg.min_points:
             return None
-        pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(near))
-        labels = np.asarray(pc.cluster_dbscan(eps=3 * cfg.voxel, min_points=4))
-        best = None
-        for label in range(labels.max() + 1 if len(labels) else 0):
-            cluster = near[labels == label]
-            if len(cluster) < cfg.min_points // 2:
+        step = 0.025
+        shifts = [np.zeros(3)]
+        for k in range(1, int(cfg.recover_radius / step) + 1):
+            n = 8 * k
+            shifts += [k * step * (np.cos(a) * u + np.sin(a) * v) for a in np.arange(n) * 2 * np.pi / n]
+        scored = []
+        for shift in shifts:
+            T = prior.copy()
+            T[:3, 3] += shift
+            inside = near[_inside(near, T, m.lo - 0.01, m.hi + 0.01)]
+            if len(inside) < cfg.min_points // 2:
                 continue
-            T0 = prior.copy()
-            # put the predicted box's centre over the cluster's, at the prior's height
-            shift = cluster.mean(axis=0) - centre
-            shift[2] = 0.0
-            T0[:3, 3] += shift
+            d, _ = m.tree.query(_to_local(inside, T))
+            scored.append((int(np.sum(d < 2 * cfg.voxel)), T))
+        scored.sort(key=lambda x: -x[0])
+        found = []
+        for _, T0 in scored[:cfg.recover_clusters]:
             T, used, fitness, rmse = self._fit(name, points, T0, priors, planar)
-            if used >= cfg.min_points and (best is None or fitness * used > best[2] * best[1]):
-                best = (T, used, fitness, rmse)
-        return best
+            if used >= cfg.min_points and fitness >= cfg.min_fitness:
+                found.append((T, used, fitness, rmse))
+        return max(found, key=lambda f: f[1] * f[2]) if found else None
 
     def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool) -> TrackResult:
         cfg = self.config
         prior = priors[name]
         T, used, fitness, rmse = self._fit(name, points, prior, priors, planar)
         recovered = False
-        if (used < cfg.min_points or fitness < cfg.min_fitness) and cfg.recover_radius > 0:
+        # a held object is where the hand is (its prediction): searching the table for it makes no sense
+        if (used < cfg.min_points or fitness < cfg.min_fitness) and cfg.recover_radius > 0 and planar:
             found = self._recover(name, points, prior, priors, planar)
             if found is not None and found[2] >= cfg.min_fitness and found[2] * found[1] > fitness * used:
                 T, used, fitness, rmse = found

@@ -10,8 +10,9 @@ sees their effect only through observations and what the robot senses.
 - ``slip``: at a set time or stage, the friction between the fingers and whatever they hold drops by
   ``friction_scale`` for ``seconds``, so the object slides in the hand or falls out of it.
 
-``DeviceEnvironment`` wraps a SimEnvironment: the protocol goes through unchanged, ``step`` splits at
-a device's firing time, ``on_stage`` is the executor's stage listener, ``success`` is the task's.
+``DeviceEnvironment`` wraps a SimEnvironment: the protocol goes through unchanged but for the sensor
+noise on observations, ``step`` splits at a device's firing time, ``on_stage`` is the executor's stage
+listener, ``success`` is the task's.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 from omnimanip_cli.environment.config import DisplaceDevice, SlipDevice
 from omnimanip_cli.environment.protocol import Environment, Observation
 from omnimanip_cli.robot import panda as robot
+from omnimanip_cli.sim.depth_noise import noise_model, noisy_observation
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.errors import SimConfigError
 
@@ -35,9 +37,13 @@ class _Pending:
 
 
 class DeviceEnvironment(Environment):
-    def __init__(self, env: SimEnvironment, displace: DisplaceDevice, slip: SlipDevice) -> None:
+    def __init__(self, env: SimEnvironment, displace: DisplaceDevice, slip: SlipDevice,
+                 depth_noise: str = "none") -> None:
         self.inner = env
         self.displace, self.slip = displace, slip
+        noise_model(depth_noise)  # refuses an unknown level
+        self.depth_noise = depth_noise
+        self._observations = 0
         self.events: list[tuple[float, str]] = []
         self._pending: list[_Pending] = []
         self._saved_friction: dict[int, np.ndarray] = {}
@@ -62,7 +68,12 @@ class DeviceEnvironment(Environment):
         return self.inner.reset(seed)
 
     def observe(self) -> Observation:
-        return self.inner.observe()
+        """The cameras through the sensor noise, drawn afresh for every observation (index 0 was the capture's)."""
+        self._observations += 1
+        obs = self.inner.observe()
+        if self.depth_noise == "none":
+            return obs
+        return noisy_observation(obs, self.depth_noise, int(self.inner.seed or 0), self._observations)
 
     def command(self, ee_pose_target: np.ndarray, gripper: float) -> None:
         self.inner.command(ee_pose_target, gripper)

@@ -1,6 +1,7 @@
 """The simulated execute backend: the captured scene rebuilt from RUN/sim/scene.json, behind the protocol.
 
-The pipeline gets observations and the robot's senses from it, nothing else. For evaluation only, it
+The pipeline gets observations (through the capture's depth noise, unless ``execute.sim.depth_noise``
+says otherwise) and the robot's senses from it, nothing else. For evaluation only, it
 also offers the task predicate (``judged_by: simulator``), the true poses of the objects the plan
 perceived (matched by position at the start, for the tracking error) and the evaluation devices
 (``sim.devices``, off by default).
@@ -18,7 +19,7 @@ from omnimanip_cli.environment.session import EnvironmentSession
 from omnimanip_cli.sim.capture import write_capture
 from omnimanip_cli.sim.devices import DeviceEnvironment
 from omnimanip_cli.sim.environment import SimEnvironment
-from omnimanip_cli.sim.scene_file import environment_from_scene
+from omnimanip_cli.sim.scene_file import environment_from_scene, read_scene_record
 
 
 def match_objects(env: SimEnvironment, centres: dict[str, np.ndarray], max_distance: float = 0.08) -> dict[str, str]:
@@ -37,8 +38,11 @@ def match_objects(env: SimEnvironment, centres: dict[str, np.ndarray], max_dista
 def sim_session(sim_dir: Path, config: SimExecuteConfig, centres: dict[str, np.ndarray]) -> EnvironmentSession:
     """A session on the rebuilt scene; ``centres``: the perceived objects' world bounding-box centres."""
     size = tuple(config.image_size) if config.image_size is not None else None
-    env = environment_from_scene(Path(sim_dir) / "scene.json", image_size=size)  # type: ignore[arg-type]
-    devices = DeviceEnvironment(env, config.displace, config.slip)
+    scene = Path(sim_dir) / "scene.json"
+    env = environment_from_scene(scene, image_size=size)  # type: ignore[arg-type]
+    noise = config.depth_noise if config.depth_noise is not None else \
+        str(read_scene_record(scene).get("depth_noise", "none"))
+    devices = DeviceEnvironment(env, config.displace, config.slip, depth_noise=noise)
     names = match_objects(env, centres)
 
     def truth() -> dict[str, np.ndarray]:
@@ -46,7 +50,7 @@ def sim_session(sim_dir: Path, config: SimExecuteConfig, centres: dict[str, np.n
         return {label: state.object_pose(name) for label, name in names.items()}
 
     def capture(run_dir: Path, obs: Observation) -> None:
-        write_capture(env, run_dir, obs)
+        write_capture(env, run_dir, obs, noise)  # obs came through the noise already
 
     return EnvironmentSession(env=devices, judged_by="simulator", judge=env.success, truth=truth,
                               listeners=[devices.on_stage], capture=capture, diagnostics=env.diagnostics,

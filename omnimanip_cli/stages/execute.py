@@ -99,7 +99,7 @@ def object_centres(plan: ExecutionPlan) -> dict[str, np.ndarray]:
     return out
 
 
-@register("execute", "sim")
+@register("execute", "sim", reads_sim=True)
 def sim_backend(ctx: StageContext, plan: ExecutionPlan) -> EnvironmentSession:
     scene = ctx.run.sim_dir / "scene.json"
     if not scene.is_file():
@@ -139,7 +139,7 @@ def replanner(ctx: StageContext, session: EnvironmentSession) -> ReplanFn:
 
 class ExecuteStage(Stage):
     name = "execute"
-    requires = ("observation", "sim", "segment", "mesh", "canonicalize", "rrc", "solve")
+    requires = ("observation", "segment", "mesh", "canonicalize", "rrc", "solve")
     sections = ("execute",)
 
     def run(self, ctx: StageContext) -> None:
