@@ -79,15 +79,25 @@ def test_single_stage_needs_upstream(run_dir: Path) -> None:
     assert res.exit_code == 2 and "stage 'segment' has not run" in res.output
 
 
-def test_unbuilt_stage_fails_with_exit_1_and_keeps_state(run_dir: Path) -> None:
+def test_a_failing_stage_exits_1_and_keeps_state(run_dir: Path) -> None:
     res = invoke("run", str(run_dir), "--to", "primitives", "--set", "viz.enabled=false")
     assert res.exit_code == 1
-    assert "primitives" in res.output and "not built yet" in res.output
+    assert "primitives" in res.output and "failed on purpose" in res.output
     manifest = json.loads((run_dir / "manifest.json").read_text())
     assert manifest["stages"]["primitives"]["status"] == "failed"
-    assert "not built" in manifest["stages"]["primitives"]["error"]
+    assert "failed on purpose" in manifest["stages"]["primitives"]["error"]
     assert manifest["stages"]["canonicalize"]["status"] == "done"
     assert not (run_dir / "primitives").exists()
+
+
+def test_a_failing_stage_may_keep_its_record(run_dir: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    monkeypatch.setattr(toy_stages.FailingToyStage, "keep", True)
+    res = invoke("run", str(run_dir), "--to", "primitives", "--set", "viz.enabled=false")
+    assert res.exit_code == 1
+    assert json.loads((run_dir / "primitives" / "record.json").read_text()) == {"tried": 3}
+    manifest = json.loads((run_dir / "manifest.json").read_text())
+    assert manifest["stages"]["primitives"]["status"] == "failed"
+    assert "primitives" in invoke("status", str(run_dir)).output
 
 
 def test_unknown_stage_name_exit_2(run_dir: Path) -> None:

@@ -41,14 +41,27 @@ class ToyStage(Stage):
         rec.text(f"/{self.name}/result", (run.stage_dir(self.name) / "result.json").read_text())
 
 
+class FailingToyStage(ToyStage):
+    """Writes a record, then fails (exit 1); with ``keep`` the record replaces the stage's folder."""
+
+    keep = False
+
+    def run(self, ctx: StageContext) -> None:
+        from omnimanip_cli.errors import StageFailed
+
+        (ctx.out / "record.json").write_text('{"tried": 3}')
+        raise StageFailed(f"toy stage {self.name} failed on purpose", keep_outputs=self.keep)
+
+
 def install(monkeypatch=None) -> None:
-    """Replace the first three stages by toys (with a pytest monkeypatch, or for good in a subprocess)."""
+    """Replace the first four stages by toys (primitives fails) (with a pytest monkeypatch, or for good in a subprocess)."""
     import importlib
 
     toys = {
         "segment": ToyStage("segment", ("observation",), ("segment",)),
         "mesh": ToyStage("mesh", ("observation", "segment"), ("mesh",)),
         "canonicalize": ToyStage("canonicalize", ("segment", "mesh"), ("canonicalize",)),
+        "primitives": FailingToyStage("primitives", ("canonicalize",), ("primitives",)),
     }
     for name, toy in toys.items():
         module = importlib.import_module(f"omnimanip_cli.stages.{name}")

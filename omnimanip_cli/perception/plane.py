@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from omnimanip_cli.perception.errors import NoSupportPlaneError
+from omnimanip_cli.perception.ransac import ransac_plane
 
 
 @dataclass
@@ -49,18 +50,13 @@ def fit_support_plane(points: np.ndarray, *, distance: float, iterations: int = 
 
     Planes with another orientation (walls, box sides) are removed and the search repeated.
     """
-    import open3d as o3d
-
-    o3d.utility.random.seed(seed)
     remaining = np.asarray(points, float)
     prior = None if up_prior is None else np.asarray(up_prior, float) / np.linalg.norm(up_prior)
     cos_tol = np.cos(np.radians(up_tolerance_deg))
     for _ in range(attempts):
         if len(remaining) < max(min_inliers, 3):
             break
-        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(remaining))
-        model, idx = pcd.segment_plane(distance_threshold=distance, ransac_n=3, num_iterations=iterations)
-        idx = np.asarray(idx, np.int64)
+        idx = ransac_plane(remaining, distance, iterations, seed)
         if len(idx) < min_inliers:
             break
         n, d = _refit(remaining[idx])
