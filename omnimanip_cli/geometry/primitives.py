@@ -240,6 +240,8 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float) -> None:
         reach = float(t.max()) - body_reach
         if reach < max(0.015, 0.5 * disc):
             continue  # a corner the opening rounded off, or a sliver along the body's edge
+        if float(np.ptp(pts[:, 2])) < 0.012 and float(pts[:, 2].max()) < 0.2 * body_top:
+            continue  # a flat fringe at the foot (table points the reconstruction kept), not a part
         zspan = float(np.ptp(pts[:, 2]))
         # rising: the outer third of the part (away from the body) sits higher than its inner third
         t_lo, t_hi = np.percentile(t, [33, 67])
@@ -419,13 +421,39 @@ def _panel(parts: ObjectParts, s: np.ndarray) -> None:
                                            outward))
 
 
+SKIRT_HEIGHT = 0.012  # m: a reconstruction may grow a thin skirt of table points round an object's foot
+SKIRT_MARGIN = 0.012  # m beyond the footprint of what stands above it
+
+
+def _without_skirt(s: np.ndarray) -> np.ndarray:
+    """Drop samples of a thin band at the foot that reach out beyond the footprint of the object above it
+    (depth noise at the table joins a rim of table points to the mask); a flat object keeps its samples."""
+    z = s[:, 2] - s[:, 2].min()
+    if np.ptp(z) < 3 * SKIRT_HEIGHT:
+        return s
+    low = z < SKIRT_HEIGHT
+    above = s[(z >= SKIRT_HEIGHT) & (z < 0.5 * np.ptp(z))]
+    if len(above) < 30 or low.sum() < 10:
+        return s
+    px = 0.003
+    occ, lo = _grid(np.concatenate([above[:, :2], s[low, :2]]), px)
+    occ[:] = 0
+    rows, cols = _pixels_of(above[:, :2], lo, px, occ.shape)
+    occ[rows, cols] = 1
+    footprint = cv2.dilate(_fill(occ), _disk(int(round(SKIRT_MARGIN / px))))  # filled: a cup's floor stays
+    rows, cols = _pixels_of(s[low, :2], lo, px, occ.shape)
+    keep = np.ones(len(s), bool)
+    keep[np.flatnonzero(low)[footprint[rows, cols] == 0]] = False
+    return s[keep] if keep.sum() >= 0.5 * len(s) else s
+
+
 def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | None, seed: int = 0) -> ObjectParts:
     """Candidates of one object from its canonical mesh (vertices in the canonical frame)."""
     if len(vertices) < 4 or len(faces) < 4:
         raise DegenerateGeometryError(f"mesh has {len(vertices)} vertices and {len(faces)} faces: no candidates")
     mesh = trimesh.Trimesh(vertices, faces, process=False)
     s, _ = trimesh.sample.sample_surface(mesh, SAMPLES, seed=seed)
-    s = np.asarray(s, float)
+    s = _without_skirt(np.asarray(s, float))
     lo, hi = s.min(axis=0), s.max(axis=0)
     extents = hi - lo
     parts = ObjectParts(samples=s, extents=extents)
