@@ -64,6 +64,7 @@ class ObjectParts:
     front: np.ndarray | None = None  # outward normal of the side that carries a handle (canonical)
     front_depth: float | None = None  # the body's depth along ``front``, m
     protrusion_depth: float | None = None  # how far a part sticks out ahead of the body's front face, m
+    handle_reach: float | None = None  # how far the handle stands out of the body's front, m
     hinge: Hinge | None = None
     notes: list[str] = field(default_factory=list)
 
@@ -216,9 +217,17 @@ def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray,
     return on_body, center, radius * px
 
 
-def _protrusions(parts: ObjectParts, s: np.ndarray, short: float) -> None:
-    """Parts off the main body: handles (loops, bars) and spouts (rising outwards, tip high)."""
+def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.ndarray | None = None) -> None:
+    """Parts off the main body: handles (loops, bars) and spouts (rising outwards, tip high).
+
+    Parts are found on the mesh; where a camera saw a part (observed points within 1 cm of it), its grasp point
+    and tip come from those points: a completed mesh may put an unseen face where the part is."""
     on_body, center, disc = _body(s, short, parts.extents)
+    tree = None
+    if observed is not None and len(observed) >= 30:
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(observed)
     body_pts = s[on_body]
     if len(body_pts) < 20:
         return
@@ -226,6 +235,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float) -> None:
     found: list[PointCandidate] = []
     found_parts: list[tuple[float, float, bool]] = []  # median height, width, loop
     tips: list[np.ndarray] = []
+    reaches: dict[int, float] = {}
     for idx in _clusters(s[~on_body], 0.012):
         pts = s[~on_body][idx]
         if len(pts) < 15:
@@ -253,8 +263,16 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float) -> None:
         loop = _has_hole(side_all, 0.003)
         perp = np.array([-u2[1], u2[0]])
         width = float(np.ptp(pts[:, :2] @ perp))
-        outer = pts[t >= t.max() - 0.012]
-        tip_high = pts[np.argmax(t + 0.5 * pts[:, 2])]
+        seen = pts
+        if tree is not None:
+            near = sorted({j for js in tree.query_ball_point(pts, 0.01) for j in js})
+            obs = observed[near] if near else np.zeros((0, 3))
+            obs = obs[obs[:, :2] @ u2 > body_reach + 0.005] if len(obs) else obs  # beyond the body, as the part
+            if len(obs) >= 10:
+                seen = obs
+        ts = seen[:, :2] @ u2
+        outer = seen[ts >= ts.max() - 0.012]
+        tip_high = seen[np.argmax(ts + 0.5 * seen[:, 2])]
         if DEBUG:
             print(f"  component reach={reach:.3f} zspan={zspan:.3f} rise={rise:.3f} loop={loop} width={width:.3f} "
                   f"zpct={np.round(np.percentile(pts[:, 2], [5, 50, 95]), 3)} "
@@ -272,6 +290,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float) -> None:
                    f"not rising outwards ({100 * rise:.1f} cm): a handle")
             found.append(PointCandidate("handle", "handle", grip, why,
                                         frozenset({"handle", "protrusion", "loop" if loop else "bar"}), u))
+            reaches[len(found) - 1] = reach
     # two handle-like parts on opposite sides of a body: the one sitting higher (or wider), if it is no loop,
     # is a spout (a teapot's spout leaves the body high up; its handle hangs lower)
     handles = [i for i, c in enumerate(found) if c.kind == "handle"]
@@ -307,6 +326,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float) -> None:
         face[2] = float(handle.p[2])
         parts.front = front
         parts.front_depth = float(np.ptp(t))
+        parts.handle_reach = reaches.get(found.index(handle))
         parts.protrusion_depth = _protrusion_depth(body_pts, front)
         parts.candidates.append(PointCandidate(
             "front_face", "front_face", face, f"the body's face on the side that carries the handle "
@@ -447,8 +467,10 @@ def _without_skirt(s: np.ndarray) -> np.ndarray:
     return s[keep] if keep.sum() >= 0.5 * len(s) else s
 
 
-def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | None, seed: int = 0) -> ObjectParts:
-    """Candidates of one object from its canonical mesh (vertices in the canonical frame)."""
+def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | None, seed: int = 0,
+                 observed: np.ndarray | None = None) -> ObjectParts:
+    """Candidates of one object from its canonical mesh (vertices in the canonical frame); ``observed`` are
+    the points the cameras saw of it (canonical frame), where parts are located when they were seen."""
     if len(vertices) < 4 or len(faces) < 4:
         raise DegenerateGeometryError(f"mesh has {len(vertices)} vertices and {len(faces)} faces: no candidates")
     mesh = trimesh.Trimesh(vertices, faces, process=False)
@@ -481,7 +503,7 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     if extents[long_i] >= ELONGATED * max(short, 1e-4):
         _stick(parts, s, horizontal[long_i])
     else:
-        _protrusions(parts, s, short)
+        _protrusions(parts, s, short, None if observed is None else _without_skirt(np.asarray(observed, float)))
         _top_part(parts, s)
         _panel(parts, s)
     if open_top or (open_top is None and _looks_open(s)):

@@ -12,7 +12,18 @@ from omnimanip_cli.artifacts.observation import read_observation
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.errors import StageFailed
+from omnimanip_cli.perception.pointcloud import camera_cloud
 from omnimanip_cli.reasoning.primitives.scene import PerceivedObject, PerceivedScene
+
+
+def _attach_observed(objects: dict[str, PerceivedObject], frames: dict, masks: dict[str, np.ndarray]) -> None:
+    """Each task object's observed points (every camera, its mask), in its canonical frame."""
+    clouds = {cam: camera_cloud(f) for cam, f in frames.items()}
+    for obj in objects.values():
+        pts = [c.points[masks[cam].reshape(-1)[c.pixels] == obj.instance_id] for cam, c in clouds.items()]
+        world = np.concatenate(pts) if pts else np.zeros((0, 3))
+        T = obj.T_world_canon
+        obj.observed = (world - T[:3, 3]) @ T[:3, :3]
 
 
 def read_plan(run: RunDir) -> TaskPlanArtifact:
@@ -51,6 +62,7 @@ def load_perceived(run: RunDir, plan: TaskPlanArtifact, *, with_observation: boo
         frames = dict(obs.cameras)
         for cam, fr in frames.items():
             masks[cam] = read_npz(seg / f"masks_{cam}.npz", "labels", ndim=2, shape=(fr.height, fr.width))
+        _attach_observed(objects, frames, masks)
     return PerceivedScene(objects=objects, frames=frames, masks=masks,
                           plane_normal=np.asarray(instances.plane.normal, float),
                           plane_offset=float(instances.plane.offset), obstacles=obstacles)

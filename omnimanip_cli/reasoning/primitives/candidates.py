@@ -56,7 +56,8 @@ def object_candidates(obj: PerceivedObject, frames: dict[str, CameraFrame], mask
                       ) -> list[WorldCandidate]:
     """Candidates on ``obj``'s canonical mesh (computed once and kept on the object), placed in the world."""
     if obj.parts is None:
-        obj.parts = object_parts(obj.vertices, obj.faces, open_top=obj.open_top, seed=obj.instance_id)
+        obj.parts = object_parts(obj.vertices, obj.faces, open_top=obj.open_top, seed=obj.instance_id,
+                                 observed=obj.observed)
     out = []
     for c in obj.parts.candidates:
         pw = obj.to_world(c.p)

@@ -33,6 +33,12 @@ def _travel(rule: dict[str, Any], obj: PerceivedObject) -> tuple[float, str]:
             raise MotionUnknown(f"{obj.label}: no side carrying a handle was found, so nothing sticks out of it")
         t = max(parts.protrusion_depth + float(rule.get("add", 0.0)), float(rule.get("min", 0.0)))
         return t, f"a part sticks out {100 * parts.protrusion_depth:.1f} cm ahead of the body's front"
+    if kind == "handle_reach":
+        if parts.handle_reach is None:
+            raise MotionUnknown(f"{obj.label}: no handle was found, so how far it stands out is unknown")
+        t = max(parts.handle_reach - float(rule.get("standoff", 0.0)), float(rule.get("min", 0.0)))
+        return t, (f"the handle stands {100 * parts.handle_reach:.1f} cm out of the body's front, "
+                   f"{100 * float(rule.get('standoff', 0.0)):.1f} cm of which is its own standoff")
     if kind in ("hinge_close", "hinge_open"):
         if parts.hinge is None:
             raise MotionUnknown(f"{obj.label}: no hinge was found")

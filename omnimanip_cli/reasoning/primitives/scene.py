@@ -23,6 +23,7 @@ class PerceivedObject:
     open_top: bool | None
     rgb: tuple[float, float, float] = (0.6, 0.6, 0.6)
     parts: ObjectParts | None = None
+    observed: np.ndarray | None = None  # the points the cameras saw of it, canonical frame
 
     def to_world(self, p: np.ndarray) -> np.ndarray:
         return self.T_world_canon[:3, :3] @ np.asarray(p, float) + self.T_world_canon[:3, 3]
