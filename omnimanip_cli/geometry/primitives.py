@@ -198,6 +198,31 @@ def _clusters(points: np.ndarray, eps: float) -> list[np.ndarray]:
     return [np.flatnonzero(labels == k) for k in range(n)]
 
 
+SIDE_DEG = 40.0  # clusters off the body within this azimuth of each other are one part (a spout seen in pieces)
+
+
+def _side_groups(points: np.ndarray, center: np.ndarray) -> list[np.ndarray]:
+    """Clusters of the off-body points, joined when they leave the body on the same side."""
+    groups: list[tuple[np.ndarray, np.ndarray]] = []  # (indices, mean direction)
+    for idx in sorted(_clusters(points, 0.012), key=len, reverse=True):
+        if len(idx) < 5:
+            continue
+        d = points[idx, :2].mean(axis=0) - center
+        n = np.linalg.norm(d)
+        if n < 1e-6:
+            continue
+        d = d / n
+        for k, (g, gd) in enumerate(groups):
+            if float(d @ gd) >= np.cos(np.radians(SIDE_DEG)):
+                merged = np.concatenate([g, idx])
+                md = points[merged, :2].mean(axis=0) - center
+                groups[k] = (merged, md / max(np.linalg.norm(md), 1e-9))
+                break
+        else:
+            groups.append((idx, d))
+    return [g for g, _ in groups]
+
+
 def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Which samples belong to the main body (not to a part narrower than it) and its centre, and the radius
     of the disc that told them apart: seen from above, a morphological opening with a disc a third of the
@@ -217,11 +242,14 @@ def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray,
     return on_body, center, radius * px
 
 
-def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.ndarray | None = None) -> None:
+def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.ndarray | None = None
+                 ) -> np.ndarray:
     """Parts off the main body: handles (loops, bars) and spouts (rising outwards, tip high).
 
     Parts are found on the mesh; where a camera saw a part (observed points within 1 cm of it), its grasp point
-    and tip come from those points: a completed mesh may put an unseen face where the part is."""
+    and tip come from those points: a completed mesh may put an unseen face where the part is. Returns which
+    samples belong to the parts found (the body's own top, opening and cap are sought without them)."""
+    in_part = np.zeros(len(s), bool)
     on_body, center, disc = _body(s, short, parts.extents)
     tree = None
     if observed is not None and len(observed) >= 30:
@@ -230,13 +258,17 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         tree = cKDTree(observed)
     body_pts = s[on_body]
     if len(body_pts) < 20:
-        return
+        return in_part
     body_top = float(body_pts[:, 2].max())
     found: list[PointCandidate] = []
     found_parts: list[tuple[float, float, bool]] = []  # median height, width, loop
     tips: list[np.ndarray] = []
+    grips: list[np.ndarray] = []
+    bases: list[str] = []
+    reach_of: list[float] = []
     reaches: dict[int, float] = {}
-    for idx in _clusters(s[~on_body], 0.012):
+    off_body = np.flatnonzero(~on_body)
+    for idx in _side_groups(s[~on_body], center):
         pts = s[~on_body][idx]
         if len(pts) < 15:
             continue
@@ -253,6 +285,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         if float(np.ptp(pts[:, 2])) < 0.012 and float(pts[:, 2].max()) < 0.2 * body_top:
             continue  # a flat fringe at the foot (table points the reconstruction kept), not a part
         zspan = float(np.ptp(pts[:, 2]))
+        in_part[off_body[idx]] = True
         # rising: the outer third of the part (away from the body) sits higher than its inner third
         t_lo, t_hi = np.percentile(t, [33, 67])
         rise = float(pts[t >= t_hi, 2].mean() - pts[t <= t_lo, 2].mean())
@@ -275,11 +308,19 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         tip_high = seen[np.argmax(ts + 0.5 * seen[:, 2])]
         if DEBUG:
             print(f"  component reach={reach:.3f} zspan={zspan:.3f} rise={rise:.3f} loop={loop} width={width:.3f} "
+                  f"outer_z={float(outer[:, 2].mean()):.3f} outer_span={float(np.ptp(outer[:, 2])):.3f} "
                   f"zpct={np.round(np.percentile(pts[:, 2], [5, 50, 95]), 3)} "
                   f"tip={np.round(tip_high, 3)} body_top={body_top:.3f} n={len(pts)}")
-        found_parts.append((float(np.median(pts[:, 2])), width, loop))
+        # the part's outer end: a spout's mouth is high and short, a handle's outer bar runs down its height
+        outer_z, outer_span = float(outer[:, 2].mean()), float(np.ptp(outer[:, 2]))
+        found_parts.append((outer_z, width, loop))
+        bases.append(f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, its outer end "
+                     f"{100 * outer_z:.1f} cm high")
+        grips.append(outer.mean(axis=0))
+        reach_of.append(reach)
         tips.append(tip_high)
-        if rise > max(0.01, 0.25 * zspan) and not loop and float(tip_high[2]) > 0.5 * body_top:
+        spout_like = outer_z > 0.6 * body_top and outer_span < 0.5 * max(zspan, 1e-3)
+        if (rise > max(0.01, 0.25 * zspan) or spout_like) and not loop and float(tip_high[2]) > 0.5 * body_top:
             why = (f"a part sticking {100 * reach:.1f} cm out of the body, rising outwards ({100 * rise:.1f} cm), "
                    f"its tip {100 * tip_high[2]:.1f} cm high: a spout")
             found.append(PointCandidate("tip", "spout_tip", tip_high, why, frozenset({"spout", "protrusion"}), u))
@@ -291,24 +332,26 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
             found.append(PointCandidate("handle", "handle", grip, why,
                                         frozenset({"handle", "protrusion", "loop" if loop else "bar"}), u))
             reaches[len(found) - 1] = reach
-    # two handle-like parts on opposite sides of a body: the one sitting higher (or wider), if it is no loop,
-    # is a spout (a teapot's spout leaves the body high up; its handle hangs lower)
-    handles = [i for i, c in enumerate(found) if c.kind == "handle"]
-    if len(handles) == 2 and not any(c.kind == "tip" for c in found):
-        i, j = handles
-        ni, nj = found[i].normal, found[j].normal
-        if ni is not None and nj is not None and float(ni @ nj) < -0.5:
-            (zi, wi, _li), (zj, wj, _lj) = found_parts[i], found_parts[j]
-            higher = i if zi > zj else j
-            wider = i if wi > wj else j
-            dz, ratio = abs(zi - zj), max(wi, wj) / max(min(wi, wj), 1e-4)
-            spout = higher if dz >= 0.01 else (wider if ratio >= 1.3 else None)
-            if spout is not None and not found_parts[spout][2]:
-                c = found[spout]
-                found[spout] = PointCandidate(
-                    "tip", "spout_tip", tips[spout], f"{c.why.split(': a handle')[0]}; opposite another part and "
-                    f"{100 * dz:.1f} cm higher, {ratio:.1f} times as wide: a spout", frozenset({"spout", "protrusion"}),
-                    c.normal)
+    # two parts on opposite sides of a body (a teapot): the one whose outer end sits higher is the spout (its
+    # mouth is high up), the other the handle, unless only the spout-to-be encloses a loop
+    if len(found) == 2:
+        (zi, wi, li), (zj, wj, lj) = found_parts
+        ni, nj = found[0].normal, found[1].normal
+        if ni is not None and nj is not None and float(ni @ nj) < -0.5 and abs(zi - zj) >= 0.005:
+            spout, handle_i = (0, 1) if zi > zj else (1, 0)
+            if not found_parts[spout][2]:
+                for k, kind in ((spout, "spout"), (handle_i, "handle")):
+                    c = found[k]
+                    side = "higher" if kind == "spout" else "lower"
+                    why = (f"{bases[k]}; of the two parts on opposite sides of the body its outer end is {side}: "
+                           f"a {kind}")
+                    if kind == "spout":
+                        found[k] = PointCandidate("tip", "spout_tip", tips[k], why, frozenset({"spout", "protrusion"}),
+                                                  c.normal)
+                    else:
+                        found[k] = PointCandidate("handle", "handle", grips[k], why,
+                                                  frozenset({"handle", "protrusion", "bar"}), c.normal)
+                        reaches[k] = reach_of[k]
     # the largest of each kind keeps the plain name
     for kind_name in ("handle", "spout_tip"):
         same = [c for c in found if c.name == kind_name]
@@ -316,6 +359,8 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         for i, c in enumerate(same[1:], start=2):
             c.name = f"{kind_name}_{i}"
     parts.candidates.extend(found)
+    if not found:
+        in_part[:] = False
     handle = next((c for c in found if c.name == "handle"), None)
     if handle is not None:
         front = handle.normal
@@ -331,6 +376,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         parts.candidates.append(PointCandidate(
             "front_face", "front_face", face, f"the body's face on the side that carries the handle "
             f"({100 * parts.front_depth:.1f} cm deep along it)", frozenset({"front"}), front))
+    return in_part
 
 
 def _protrusion_depth(body_pts: np.ndarray, front: np.ndarray) -> float:
@@ -488,10 +534,6 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     bc = bottom.mean(axis=0) if len(bottom) else mid
     C.append(PointCandidate("bottom_center", "bottom_center", np.array([bc[0], bc[1], lo[2]]),
                             "centre of the lowest surface", normal=np.array([0.0, 0.0, -1.0])))
-    top = s[s[:, 2] >= hi[2] - TOP_BAND]
-    tc = top.mean(axis=0)
-    C.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], hi[2]]),
-                            "centre of the highest surface", normal=np.array([0.0, 0.0, 1.0])))
     horizontal = [np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])]
     for axis, name in zip(horizontal, ("x", "y")):
         for sign, sname in ((1.0, "+"), (-1.0, "-")):
@@ -500,14 +542,22 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
                                     normal=sign * axis))
     long_i = int(np.argmax(extents[:2]))
     short = float(min(extents[0], extents[1]))
+    body = s
     if extents[long_i] >= ELONGATED * max(short, 1e-4):
         _stick(parts, s, horizontal[long_i])
     else:
-        _protrusions(parts, s, short, None if observed is None else _without_skirt(np.asarray(observed, float)))
-        _top_part(parts, s)
+        in_part = _protrusions(parts, s, short, None if observed is None else _without_skirt(np.asarray(observed)))
+        if (~in_part).sum() >= 0.5 * len(s):
+            body = s[~in_part]  # a spout rising above the rim must not move the opening or the top
+        _top_part(parts, body)
         _panel(parts, s)
-    if open_top or (open_top is None and _looks_open(s)):
-        _opening(parts, s)
+    body_hi = float(body[:, 2].max())
+    top = body[body[:, 2] >= body_hi - TOP_BAND]
+    tc = top.mean(axis=0)
+    C.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], body_hi]),
+                            "centre of the body's highest surface", normal=np.array([0.0, 0.0, 1.0])))
+    if open_top or (open_top is None and _looks_open(body)):
+        _opening(parts, body)
     return parts
 
 
