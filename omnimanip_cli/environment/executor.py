@@ -373,8 +373,9 @@ class Executor:
         obs = self.env.observe()
         self._observe_frame(obs=obs)
         # ICP starts where an object should be: a held one with the hand, a resting one where it was last taken
-        # to be (not its last estimate: from there, noise random-walks a badly fitting mesh away)
-        predicted = {k: T for k, T in self._reference.items() if k not in self._lifted}
+        # to be (not its last estimate: from there, noise random-walks a badly fitting mesh away), or where it
+        # was just seen to have moved to, to confirm that
+        predicted = {k: self._pending.get(k, T) for k, T in self._reference.items() if k not in self._lifted}
         if self._held is not None and self._in_hand is not None and self._held in self._estimate:
             predicted[self._held] = T_tcp @ self._in_hand
         # 6D for what is or was in the hand (a released object may come to rest anywhere), planar for the rest
