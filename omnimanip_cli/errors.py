@@ -41,9 +41,16 @@ class LockedError(ArtifactError):
 
 
 class StageFailed(Exception):
-    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed."""
+    """The stage ran and could not produce its result (exit code 1): infeasible task, no constraint passed.
+
+    ``record`` names files the stage wrote into its staging folder that describe the failure (solve's
+    plan.json with the failed stage and the reason); the runner keeps those, and only those."""
 
     exit_code = 1
+
+    def __init__(self, *args: object, record: tuple[str, ...] = ()) -> None:
+        super().__init__(*args)
+        self.record = tuple(record)
 
 
 class NotBuiltError(StageFailed):

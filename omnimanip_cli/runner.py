@@ -109,6 +109,19 @@ def _swap_in(run: RunDir, stage: str) -> None:
     shutil.rmtree(trash, ignore_errors=True)
 
 
+def _keep_failure_record(run: RunDir, stage: str, record: tuple[str, ...]) -> None:
+    """A failed stage's record files (and nothing else) become RUN/<stage>/."""
+    staging = run.staging_dir(stage)
+    keep = {staging / name for name in record}
+    for path in sorted(staging.rglob("*"), reverse=True):
+        if path.is_file() and path not in keep:
+            path.unlink()
+        elif path.is_dir() and not any(path.iterdir()):
+            path.rmdir()
+    if any(p.is_file() for p in keep):
+        _swap_in(run, stage)
+
+
 def execute_stage(run: RunDir, stage: Stage, config: RunConfig,
                   progress: Callable[[str], None] = lambda m: None) -> StageRun:
     """Run one stage unconditionally and record it in the manifest (the caller holds the lock)."""
@@ -129,6 +142,8 @@ def execute_stage(run: RunDir, stage: Stage, config: RunConfig,
         _swap_in(run, stage.name)
     except (StageFailed, ArtifactError) as e:
         error, code = str(e), getattr(e, "exit_code", 1)
+        if isinstance(e, StageFailed) and e.record:
+            _keep_failure_record(run, stage.name, e.record)
     except Exception as e:  # an algorithm bug: record it, fail the stage, keep the old outputs
         error, code = f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=6)}", 1
     finally:

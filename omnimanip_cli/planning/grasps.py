@@ -1,0 +1,289 @@
+"""Antipodal grasps on a perceived mesh, scored by the interaction-point heatmap, clearance and reach.
+
+A first contact is a point on the object's surface (samples over the whole mesh plus its vertices near the
+stage's grasp point: the fused observed cloud the mesh was built from); the closing line runs into the
+object along its inward normal, and every place the line leaves the object within the gripper's stroke
+whose normal lies in the friction cone is a second contact. The TCP sits midway between the contacts, its
+y (closing) axis along the line, its z (approach) axis perpendicular to it: the most downward such axis
+and the tilts of ``approach_tilts_deg`` about the closing axis (from above through to the side). A
+candidate survives when the open hand clears the table and the other objects, does not cut the object
+itself, and the grasp constraint (the TCP at the grasp point, approach within the angle tolerance of the
+preferred direction) holds; the survivors are ranked by score and the first one IK reaches (pre-grasp,
+grasp, and whatever path the caller adds, e.g. the articulated motion that follows) wins.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import open3d as o3d
+import trimesh
+
+from omnimanip_cli.artifacts.models import Constraint
+from omnimanip_cli.geometry.transforms import apply, invert
+from omnimanip_cli.planning.config import GraspParams, OptimizerParams
+from omnimanip_cli.planning.gripper import FINGERTIP_REACH, MAX_OPENING, hand_points
+from omnimanip_cli.planning.losses import TorchLoss
+from omnimanip_cli.planning.scene import PlanningScene, SceneObject
+from omnimanip_cli.planning.sdf import raycasting_scene
+
+MIN_SIDE_CLEARANCE = 0.003  # the open fingers pass this close to the contacts at the least
+
+
+class NoGraspError(Exception):
+    """No antipodal grasp passed; the message says which test removed the last candidates."""
+
+
+@dataclass
+class GraspCandidate:
+    T_world_tcp: np.ndarray
+    width: float  # distance between the contacts, m
+    opening: float  # pad gap while the fingers come in, m
+    contacts: np.ndarray  # (2, 3) world
+    score: float = 0.0
+    terms: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def approach(self) -> np.ndarray:
+        return self.T_world_tcp[:3, 2]
+
+    def pre_grasp(self, back_off: float) -> np.ndarray:
+        T = self.T_world_tcp.copy()
+        T[:3, 3] -= back_off * T[:3, 2]
+        return T
+
+    def T_tcp_object(self, T_world_object: np.ndarray) -> np.ndarray:
+        return invert(self.T_world_tcp) @ np.asarray(T_world_object, float)
+
+
+@dataclass(frozen=True)
+class HeatPoint:
+    """An interaction point of the object (world) and its weight in the heatmap."""
+
+    position: np.ndarray
+    weight: float
+
+
+def heat(centres: np.ndarray, points: list[HeatPoint], sigma: float) -> np.ndarray:
+    """The interaction-point heatmap at ``centres`` (N, 3): the largest weighted Gaussian, 0..1 (1 without points)."""
+    if not points:
+        return np.ones(len(centres))
+    P = np.stack([p.position for p in points])
+    w = np.array([p.weight for p in points])
+    d2 = ((centres[:, None, :] - P[None]) ** 2).sum(-1)
+    return (w[None] * np.exp(-d2 / (2 * sigma**2))).max(axis=1)
+
+
+def _outward_mesh(vertices: np.ndarray, faces: np.ndarray) -> trimesh.Trimesh:
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    if mesh.is_volume and mesh.volume < 0:
+        mesh.invert()
+    return mesh
+
+
+def first_contacts(mesh: trimesh.Trimesh, count: int, focus: np.ndarray | None, focus_radius: float,
+                   rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Surface samples with outward normals: ``count`` over the whole mesh plus the vertices (and more
+    samples) within ``focus_radius`` of the focus point."""
+    pts, faces = trimesh.sample.sample_surface(mesh, count, seed=int(rng.integers(1 << 31)))
+    normals = mesh.face_normals[faces]
+    if focus is not None:
+        dense, dfaces = trimesh.sample.sample_surface(mesh, count * 4, seed=int(rng.integers(1 << 31)))
+        near = np.linalg.norm(dense - focus, axis=1) < focus_radius
+        near_v = np.linalg.norm(mesh.vertices - focus, axis=1) < focus_radius
+        pts = np.concatenate([pts, dense[near], mesh.vertices[near_v]])
+        normals = np.concatenate([normals, mesh.face_normals[dfaces[near]], mesh.vertex_normals[near_v]])
+    n = np.linalg.norm(normals, axis=1, keepdims=True)
+    keep = n[:, 0] > 0.5
+    return pts[keep], normals[keep] / n[keep]
+
+
+def antipodal_pairs(mesh: trimesh.Trimesh, points: np.ndarray, normals: np.ndarray, params: GraspParams,
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(contacts 1 (N, 3), contacts 2 (N, 3), cone cosines (N,)) for every exit of the inward line within the
+    stroke whose normal lies in the friction cone."""
+    cone_cos = float(np.cos(np.arctan(params.friction)))
+    max_width = MAX_OPENING - 2 * MIN_SIDE_CLEARANCE
+    scene = raycasting_scene(mesh.vertices, mesh.faces)
+    origins = points - 1e-4 * normals
+    rays = np.concatenate([origins, -normals], axis=1).astype(np.float32)
+    hits = scene.list_intersections(o3d.core.Tensor(rays))
+    splits = hits["ray_splits"].numpy()
+    t_hit = hits["t_hit"].numpy().astype(float)
+    prim = hits["primitive_ids"].numpy()
+    ray = np.repeat(np.arange(len(points)), np.diff(splits))
+    cone = np.einsum("ij,ij->i", mesh.face_normals[prim], -normals[ray]) if len(ray) else np.zeros(0)
+    ok = (t_hit >= params.min_width) & (t_hit <= max_width) & (cone >= cone_cos)
+    ray, t_hit, cone = ray[ok], t_hit[ok], cone[ok]
+    return points[ray], points[ray] - t_hit[:, None] * normals[ray], cone
+
+
+def _rodrigues(axes: np.ndarray, angle: float) -> np.ndarray:
+    """Rotations (N, 3, 3) by one angle about unit axes (N, 3)."""
+    K = np.zeros((len(axes), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -axes[:, 2], axes[:, 1], -axes[:, 0]
+    K -= K.transpose(0, 2, 1)
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
+
+
+@dataclass
+class GraspSet:
+    """Candidate grasps as arrays (one row each)."""
+
+    T: np.ndarray  # (N, 4, 4) TCP poses
+    width: np.ndarray  # (N,)
+    contacts: np.ndarray  # (N, 2, 3)
+    antipodal: np.ndarray  # (N,) cosine of the second contact's normal to the closing line
+
+    def __len__(self) -> int:
+        return len(self.T)
+
+    def subset(self, idx: np.ndarray) -> GraspSet:
+        return GraspSet(self.T[idx], self.width[idx], self.contacts[idx], self.antipodal[idx])
+
+
+def candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray | None, preferred: np.ndarray | None,
+               rng: np.random.Generator) -> GraspSet:
+    """Every antipodal grasp pose on ``obj`` (world): per pair, the approach axes perpendicular to the closing
+    line (the most downward one tilted by ``approach_tilts_deg``, and the preferred direction's projection),
+    each with the closing axis both ways (the hand is symmetric, the wrist is not); never from below."""
+    mesh = _outward_mesh(obj.world_vertices, obj.faces)
+    pts, normals = first_contacts(mesh, params.samples, focus, 3 * params.heat_sigma, rng)
+    p1, p2, cone = antipodal_pairs(mesh, pts, normals, params)
+    if len(p1) == 0:
+        return GraspSet(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0))
+    width = np.linalg.norm(p2 - p1, axis=1)
+    y = (p2 - p1) / width[:, None]
+    centre = (p1 + p2) / 2
+    down = np.array([0.0, 0.0, -1.0])
+    z0 = down - (y @ down)[:, None] * y
+    flat = np.linalg.norm(z0, axis=1) < 1e-3  # vertical closing line: approach horizontally, away from the robot
+    out = np.column_stack([centre[:, :2], np.zeros(len(y))])
+    z0[flat] = out[flat] - np.einsum("ij,ij->i", out[flat], y[flat])[:, None] * y[flat]
+    z0 /= np.linalg.norm(z0, axis=1, keepdims=True)
+    axes = [np.einsum("nij,nj->ni", _rodrigues(y, np.radians(a)), z0) for a in params.approach_tilts_deg]
+    if preferred is not None:
+        zp = preferred - (y @ preferred)[:, None] * y
+        ok = np.linalg.norm(zp, axis=1) > 1e-3
+        zp[~ok] = z0[~ok]
+        axes.append(zp / np.linalg.norm(zp, axis=1, keepdims=True))
+    Ts, idx = [], []
+    for z in axes:
+        for yy in (y, -y):
+            T = np.tile(np.eye(4), (len(y), 1, 1))
+            T[:, :3, 0], T[:, :3, 1], T[:, :3, 2], T[:, :3, 3] = np.cross(yy, z), yy, z, centre
+            Ts.append(T)
+            idx.append(np.arange(len(y)))
+    T_all, i_all = np.concatenate(Ts), np.concatenate(idx)
+    keep = T_all[:, 2, 2] < 0.3
+    T_all, i_all = T_all[keep], i_all[keep]
+    return GraspSet(T_all, width[i_all], np.stack([p1, p2], axis=1)[i_all], cone[i_all])
+
+
+def _hand_clearance(scene: PlanningScene, obj: SceneObject, T: np.ndarray, opening: float, n_points: int,
+                    ) -> tuple[float, float, float]:
+    """(table clearance, clearance from other objects, deepest cut into the object itself) of the hand."""
+    pts = apply(T, hand_points(opening, n_points))
+    table = float(scene.table.height_of(pts).min())
+    others = float(scene.distance(pts, obj.name).min()) if len(scene.objects) > 1 else np.inf
+    local = (pts - obj.T_world_canon[:3, 3]) @ obj.T_world_canon[:3, :3]
+    own = float(obj.sdf.query(local).min())
+    return table, others, -own
+
+
+def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint | None, heat_points: list[HeatPoint],
+                params: GraspParams, optimizer: OptimizerParams, rng: np.random.Generator,
+                keep: int | None = None) -> list[GraspCandidate]:
+    """The grasps on ``obj`` that meet the grasp constraint and keep the open hand clear, best first (at most
+    ``keep``, collision-tested in score order); NoGraspError says which test removed the last ones."""
+    T_obj = obj.T_world_canon
+    focus = preferred = None
+    if constraint is not None:
+        focus = apply(T_obj, np.asarray(constraint.passive.p, float))
+        v = T_obj[:3, :3] @ np.asarray(constraint.passive.v, float)
+        preferred = v / np.linalg.norm(v)
+    cands = candidates(obj, params, focus, preferred, rng)
+    if not len(cands):
+        raise NoGraspError(f"no antipodal pair on {obj.name}'s mesh within the gripper's {MAX_OPENING * 100:.0f} cm "
+                           f"stroke and a friction cone of mu={params.friction}")
+    if constraint is not None:
+        d, a, met = TorchLoss.of_constraint(constraint, np.eye(4), T_obj, optimizer).errors(cands.T)
+        if not met.any():
+            i = int(np.argmin(_gap(constraint, d, a)))
+            raise NoGraspError(f"none of the {len(cands)} antipodal grasps on {obj.name} meets the grasp constraint: "
+                               f"the closest misses {_miss(constraint, float(d[i]), float(a[i]))}")
+        cands = cands.subset(np.flatnonzero(met))
+    ref = preferred if preferred is not None else np.array([0.0, 0.0, -1.0])
+    w = params.weights
+    terms = {"heat": heat(cands.T[:, :3, 3], heat_points, params.heat_sigma),
+             "approach": (1.0 + cands.T[:, :3, 2] @ ref) / 2.0, "antipodal": cands.antipodal}
+    score = sum(w.get(k, 0.0) * v for k, v in terms.items())
+    kept: list[GraspCandidate] = []
+    for i in np.argsort(-score, kind="stable"):
+        opening = min(MAX_OPENING, float(cands.width[i]) + 2 * params.finger_clearance)
+        cand = GraspCandidate(cands.T[i].copy(), float(cands.width[i]), opening, cands.contacts[i], float(score[i]),
+                              {k: float(v[i]) for k, v in terms.items()})
+        if _clear(scene, obj, cand, params):
+            cand.score += w.get("clearance", 0.0) * cand.terms["clearance"]
+            kept.append(cand)
+            if keep is not None and len(kept) >= keep:
+                break
+    if not kept:
+        raise NoGraspError(f"all {len(cands)} antipodal grasps on {obj.name} that meet the grasp constraint make the "
+                           "open hand hit the table, another object or the object itself")
+    return sorted(kept, key=lambda c: -c.score)
+
+
+def _clear(scene: PlanningScene, obj: SceneObject, cand: GraspCandidate, params: GraspParams) -> bool:
+    """Whether the open hand clears everything at the grasp and the pre-grasp; may raise the TCP along the
+    approach (by up to half a pad) to keep the fingertips off the table. Sets ``terms['clearance']``."""
+    T = cand.T_world_tcp
+    table, others, cut = _hand_clearance(scene, obj, T, cand.opening, 60)
+    if table < params.min_clearance:
+        rise = float(-(T[:3, 2] @ scene.table.normal))
+        shift = (params.min_clearance - table) / rise if rise > 0.2 else np.inf
+        if shift <= FINGERTIP_REACH / 2:
+            T = T.copy()
+            T[:3, 3] -= shift * T[:3, 2]
+            table, others, cut = _hand_clearance(scene, obj, T, cand.opening, 60)
+    pre = T.copy()
+    pre[:3, 3] -= params.pre_grasp * T[:3, 2]
+    table_pre, others_pre, cut_pre = _hand_clearance(scene, obj, pre, cand.opening, 60)
+    if min(table, table_pre, others, others_pre) < params.min_clearance or \
+            max(cut, cut_pre) > params.max_self_penetration:
+        return False
+    cand.T_world_tcp = T
+    cand.terms["clearance"] = float(min(min(table, others), 0.03) / 0.03)
+    return True
+
+
+def _gap(c: Constraint, d: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """How far grasps miss the constraint, in units of its tolerances (the larger term)."""
+    out = np.zeros(len(d))
+    if c.distance is not None:
+        out = np.maximum(out, d / c.distance.tolerance)
+    if c.angle is not None:
+        out = np.maximum(out, a / c.angle.tolerance_deg)
+    return out
+
+
+def _miss(c: Constraint, d: float, a: float) -> str:
+    parts = []
+    if c.distance is not None and d > c.distance.tolerance:
+        parts.append(f"the grasp point by {d * 100:.1f} cm (L_C distance, tolerance "
+                     f"{c.distance.tolerance * 100:.1f} cm)")
+    if c.angle is not None and a > c.angle.tolerance_deg:
+        parts.append(f"the approach direction by {a:.0f} deg (L_C angle, tolerance {c.angle.tolerance_deg:.0f} deg)")
+    return " and ".join(parts) or "nothing"
+
+
+def choose_grasp(ranked: list[GraspCandidate], reachable: Callable[[GraspCandidate], bool],
+                 max_checks: int) -> GraspCandidate:
+    """The best-ranked grasp that ``reachable`` accepts (IK along the pre-grasp, grasp and what follows)."""
+    for cand in ranked[:max_checks]:
+        if reachable(cand):
+            return cand
+    raise NoGraspError(f"none of the {min(len(ranked), max_checks)} best antipodal grasps is reachable "
+                       "(IK fails on the pre-grasp, the grasp or the motion after it)")

@@ -1,0 +1,548 @@
+"""The planner: stage by stage, a grasp or an end-effector target or an articulated motion, then the trajectory.
+
+State carried from stage to stage: the TCP pose and the joint angles (IK warm start), the gripper command,
+and what is held (object, grasp, T_tcp_object). What each action does follows the lead's PIPELINE-SPEC:
+- grasp: approach -> pre-grasp (backed off along the approach) -> grasp -> ramped close -> lift (none
+  before an articulated motion);
+- lift: to the optimised target, hold; place/fit/insert: carry above the pre-target, descend, release,
+  retreat; pour: carry upright above the target, tilt about the active point onto the target, hold, tilt
+  back; hammer: above, strike past the target, hold (the task is judged with the head on the button);
+- press/push without a grasp: close, optimise the contact pose with the closed hand, come in, follow the
+  motion (press: and back), retreat; pull/rotate with the part in the hand: follow the motion turning the
+  hand, release, retreat.
+Failures raise PlanFailed(stage, reason) naming the loss or the test that could not be met.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from omnimanip_cli.artifacts.models import Constraint, Grasp, PlanStep, Violation
+from omnimanip_cli.artifacts.trajectory import PHASES, Trajectory
+from omnimanip_cli.geometry.constraints import evaluate
+from omnimanip_cli.geometry.transforms import apply, axis_angle, invert, rotation_angle
+from omnimanip_cli.planning.config import SolveConfig
+from omnimanip_cli.planning.grasps import GraspCandidate, HeatPoint, NoGraspError, choose_grasp, rank_grasps
+from omnimanip_cli.planning.gripper import hand_points, opening_command
+from omnimanip_cli.planning.losses import Obstacle, PoseProblem
+from omnimanip_cli.planning.motions import motion_waypoints
+from omnimanip_cli.planning.optimize import PoseSolution
+from omnimanip_cli.planning.reach import Reach, follow
+from omnimanip_cli.planning.scene import PlanningScene
+from omnimanip_cli.planning.targets import solve_target
+from omnimanip_cli.planning.trajectory import Segment, assemble, hold
+from omnimanip_cli.robot import panda
+
+GRASP_ACTIONS = ("grasp",)
+OBJECT_ACTIONS = ("lift", "place", "fit", "insert", "pour", "hammer")
+GRIPPER_ACTIONS = ("press", "push", "pull", "rotate")
+UP = np.array([0.0, 0.0, 1.0])
+
+
+class PlanFailed(Exception):
+    def __init__(self, stage_index: int, reason: str) -> None:
+        self.stage_index = stage_index
+        self.reason = reason
+        super().__init__(f"stage {stage_index}: {reason}")
+
+
+@dataclass
+class StageTask:
+    """One stage as solve sees it: the task plan's action and the constraint rrc accepted."""
+
+    index: int
+    action: str
+    active: str | None
+    passive: str | None
+    constraint: Constraint | None
+    T_world_active: np.ndarray | None = None
+    failure: str = ""  # why rrc accepted nothing
+
+
+@dataclass
+class Held:
+    object: str
+    grasp: Grasp
+    T_tcp_object: np.ndarray
+    opening: float  # pad gap to open to on release, m
+    articulated: bool  # a part on a joint: it moves along a motion, not rigidly with the object frame
+
+
+@dataclass
+class Plan:
+    steps: list[PlanStep]
+    trajectory: Trajectory
+    seconds: float
+
+
+@dataclass
+class _State:
+    T: np.ndarray
+    q: np.ndarray
+    gripper: float
+    held: Held | None = None
+    segments: list[Segment] = field(default_factory=list)
+
+
+class Planner:
+    def __init__(self, scene: PlanningScene, config: SolveConfig, heat_points: dict[str, list[HeatPoint]],
+                 reach: Reach | None = None, q_start: np.ndarray | None = None, seed: int = 0) -> None:
+        self.scene = scene
+        self.config = config
+        self.heat_points = heat_points
+        self.reach = reach or Reach()
+        self.q_start = np.asarray(panda.HOME_Q if q_start is None else q_start, float)
+        self.rng = np.random.default_rng(seed)
+        self._closest_cache: dict[tuple[str, ...], object] = {}
+
+    # ------------------------------------------------------------------ entry point
+    def plan(self, stages: list[StageTask]) -> Plan:
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)  # tiny tensors: threads cost more than they give
+        try:
+            return self._plan(stages)
+        finally:
+            torch.set_num_threads(threads)
+
+    def _plan(self, stages: list[StageTask]) -> Plan:
+        t0 = time.perf_counter()
+        T0 = self.reach.ik.forward(self.q_start)
+        state = _State(T0, self.q_start.copy(), 1.0)
+        steps: list[PlanStep] = []
+        for i, stage in enumerate(stages):
+            if stage.constraint is None:
+                raise PlanFailed(stage.index, "rrc accepted no constraint for this stage "
+                                 f"({stage.failure or 'failed'})")
+            nxt = stages[i + 1] if i + 1 < len(stages) else None
+            t_stage = time.perf_counter()
+            if stage.action in GRASP_ACTIONS or stage.constraint.kind == "grasp":
+                step = self._grasp(stage, nxt, state)
+            elif stage.action in OBJECT_ACTIONS:
+                step = self._object_stage(stage, state)
+            elif stage.action in GRIPPER_ACTIONS:
+                step = self._gripper_stage(stage, state)
+            else:
+                raise PlanFailed(stage.index, f"action {stage.action!r} is not one solve plans")
+            step.seconds = round(time.perf_counter() - t_stage, 4)
+            steps.append(step)
+        traj = assemble(state.segments, self.config.trajectory, self.scene.table.z)
+        q, bad = follow(self.reach, traj.T_world_tcp, self.q_start, self.config.trajectory.max_joint_step)
+        if q is None:
+            s = int(traj.stage[bad])
+            where = np.round(traj.T_world_tcp[bad][:3, 3], 3).tolist()
+            raise PlanFailed(s, f"unreachable target: IK cannot follow the trajectory at waypoint {bad} "
+                             f"({PHASES[int(traj.phase[bad])]}, TCP at {where})")
+        traj.q = q
+        for step in steps:
+            idx = np.flatnonzero(traj.stage == step.stage_index)
+            step.waypoints = [int(idx[0]), int(idx[-1])] if len(idx) else [0, 0]
+        return Plan(steps, traj, time.perf_counter() - t0)
+
+    # ------------------------------------------------------------------ helpers
+    def _closest(self, *exclude: str | None):
+        """A function giving the nearest obstacle surface point to query points (TCP keep-out)."""
+        import open3d as o3d
+
+        key = tuple(sorted(e for e in exclude if e))
+        if key not in self._closest_cache:
+            scene = o3d.t.geometry.RaycastingScene()
+            for o in self.scene.others(*exclude):
+                scene.add_triangles(o3d.core.Tensor(o.world_vertices.astype(np.float32)),
+                                    o3d.core.Tensor(o.faces.astype(np.uint32)))
+
+            def closest(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                if not self.scene.others(*exclude):
+                    return points.copy(), np.full(len(points), np.inf)
+                res = scene.compute_closest_points(o3d.core.Tensor(points.astype(np.float32)))
+                c = res["points"].numpy().astype(float)
+                return c, np.linalg.norm(points - c, axis=1)
+
+            self._closest_cache[key] = closest
+        return self._closest_cache[key]
+
+    def _carry_z(self, *exclude: str | None, below_tcp: float = panda.PAD_HALF_SIZE[2]) -> float:
+        """A TCP height at which whatever hangs ``below_tcp`` under the TCP clears every obstacle."""
+        return self.scene.tallest(*exclude) + self.config.motion.carry_clearance + below_tcp
+
+    def _free(self, state: _State, poses: list[np.ndarray], phase: str, stage: int, speed: float,
+              exclude: tuple[str | None, ...], gripper: float | None = None) -> None:
+        """A free-space move through ``poses`` (orientation spread along the way), smoothed and kept out."""
+        g = state.gripper if gripper is None else gripper
+        path = _spread_orientation([state.T, *poses])
+        state.segments.append(Segment(path, phase, stage, (state.gripper, g), speed, self.config.motion.turn_speed,
+                                      tolerance=self.config.trajectory.free_tolerance,
+                                      keepout=self._closest(*exclude)))
+        state.T, state.gripper = path[-1], g
+
+    def _straight(self, state: _State, poses: list[np.ndarray], phase: str, stage: int, speed: float,
+                  gripper: float | None = None) -> None:
+        g = state.gripper if gripper is None else gripper
+        state.segments.append(Segment([state.T, *poses], phase, stage, (state.gripper, g), speed,
+                                      self.config.motion.turn_speed))
+        state.T, state.gripper = poses[-1], g
+
+    def _hold(self, state: _State, phase: str, stage: int, seconds: float, gripper: float | None = None) -> None:
+        g = state.gripper if gripper is None else gripper
+        if seconds > 0 or g != state.gripper:
+            state.segments.append(hold(state.T, phase, stage, max(seconds, self.config.trajectory.dt),
+                                       (state.gripper, g)))
+        state.gripper = g
+
+    def _settle_q(self, state: _State) -> None:
+        """The joint angles at the stage's last pose (the next stage's IK warm start)."""
+        q = self.reach.pose(state.T, state.q)
+        state.q = q if q is not None else state.q
+
+    # ------------------------------------------------------------------ grasp
+    def _grasp(self, stage: StageTask, nxt: StageTask | None, state: _State) -> PlanStep:
+        c = stage.constraint
+        assert c is not None
+        name = c.passive.object or stage.passive
+        if name not in self.scene.objects:
+            raise PlanFailed(stage.index, f"grasp: object {name!r} is not in the perceived scene "
+                             f"(poses.json has {sorted(self.scene.objects)})")
+        if state.held is not None:
+            raise PlanFailed(stage.index, f"grasp: the gripper still holds {state.held.object}")
+        obj = self.scene.objects[name]
+        p = self.config.grasp
+        motion_next = nxt is not None and nxt.constraint is not None and nxt.constraint.motion is not None \
+            and nxt.action in GRIPPER_ACTIONS
+        try:
+            ranked = rank_grasps(self.scene, obj, c, self.heat_points.get(name, []), p, self.config.optimize,
+                                 self.rng, keep=p.max_ik_checks)
+        except NoGraspError as e:
+            raise PlanFailed(stage.index, f"grasp: {e}") from e
+
+        def reachable(cand: GraspCandidate) -> bool:
+            poses = [cand.pre_grasp(p.pre_grasp), cand.T_world_tcp]
+            if motion_next:
+                assert nxt is not None and nxt.constraint is not None and nxt.constraint.motion is not None
+                poses += motion_waypoints(nxt.constraint.motion, cand.T_world_tcp, True, 0.03, 15.0)[1:]
+            q = self.reach.path(poses[:1], state.q) if poses else None
+            if q is None:
+                return False
+            return self.reach.path(poses[1:], q, T_from=poses[0]) is not None
+
+        try:
+            cand = choose_grasp(ranked, reachable, p.max_ik_checks)
+        except NoGraspError as e:
+            raise PlanFailed(stage.index, f"grasp: unreachable target: {e}") from e
+        T_obj = obj.T_world_canon
+        T_tcp_obj = cand.T_tcp_object(T_obj)
+        grasp = Grasp(object=name, instance_id=obj.instance_id, T_world_tcp=_r(cand.T_world_tcp),
+                      T_tcp_object=_r(T_tcp_obj), width=round(cand.width, 5),
+                      approach=(cand.approach / np.linalg.norm(cand.approach)).tolist(), score=round(cand.score, 4),
+                      point=c.passive.point)
+        m = self.config.motion
+        pre = cand.pre_grasp(p.pre_grasp)
+        hover = pre.copy()
+        hover[2, 3] = max(pre[2, 3] + 0.05, min(self._carry_z(), pre[2, 3] + 0.15))
+        open_cmd = opening_command(cand.opening)
+        self._free(state, [hover, pre], "approach", stage.index, m.transit_speed, exclude=(), gripper=open_cmd)
+        self._straight(state, [cand.T_world_tcp], "grasp", stage.index, m.approach_speed)
+        self._hold(state, "close", stage.index, m.close_seconds, gripper=0.0)
+        self._hold(state, "close", stage.index, m.close_hold)
+        if not motion_next and p.lift > 0:
+            up = cand.T_world_tcp.copy()
+            up[:3, 3] += p.lift * UP
+            self._straight(state, [up], "lift", stage.index, m.lift_speed)
+        state.held = Held(name, grasp, T_tcp_obj, cand.opening, articulated=motion_next)
+        self._settle_q(state)
+        err = evaluate(c, cand.T_world_tcp, T_obj)
+        return PlanStep(stage_index=stage.index, action=stage.action, constraint_id=c.id, grasp=grasp,
+                        T_tcp_object=_r(T_tcp_obj), held_object=name, target=_r(cand.T_world_tcp),
+                        T_world_object_target=_r(T_obj), gripper="close", waypoints=[0, 0],
+                        losses={f"grasp_{k}": round(v, 4) for k, v in {"score": cand.score, **cand.terms}.items()},
+                        violation=_violation(err.distance_m, err.angle_deg), optimizer="antipodal")
+
+    # ------------------------------------------------------------------ object stages
+    def _problem(self, stage: StageTask, state: _State, T_tcp_active: np.ndarray, held_points: np.ndarray,
+                 hand_opening: float, held_name: str | None) -> PoseProblem:
+        c = stage.constraint
+        assert c is not None
+        passive = c.passive.object
+        if passive not in self.scene.objects:
+            raise PlanFailed(stage.index, f"{stage.action}: passive object {passive!r} is not in the perceived scene")
+        cfg = self.config
+        hand_margin_passive = cfg.passive_margin if held_name is None else cfg.collision_margin
+        obstacles = [Obstacle(o, cfg.passive_margin if o.name == passive else cfg.collision_margin,
+                              hand_margin_passive if o.name == passive else cfg.collision_margin)
+                     for o in self.scene.others(held_name)]
+        return PoseProblem(c, self.scene.objects[passive].T_world_canon, T_tcp_active, held_points,
+                           hand_points(hand_opening, cfg.optimize.gripper_points), obstacles, self.scene.table,
+                           cfg.collision_margin, state.T, cfg.optimize, cfg.optimize.collision_tolerance)
+
+    def _choose_target(self, stage: StageTask, problem: PoseProblem, warm: np.ndarray | None,
+                       extra: Callable[[np.ndarray], list[np.ndarray]] | None, q: np.ndarray) -> PoseSolution:
+        """The best solution that meets the constraint and IK reaches (with the poses ``extra`` adds)."""
+        sols = solve_target(problem, self.config, warm)
+        met = [s for s in sols if s.met]
+        if not met:
+            raise PlanFailed(stage.index, f"{stage.action}: {_unmet(problem, sols[0])}")
+        for s in met:
+            poses = extra(s.T_world_tcp) if extra is not None else [s.T_world_tcp]
+            q1 = self.reach.path(poses[:1], q)
+            if q1 is not None and (len(poses) == 1 or self.reach.path(poses[1:], q1, T_from=poses[0]) is not None):
+                return s
+        raise PlanFailed(stage.index, f"{stage.action}: unreachable target: IK reaches none of the {len(met)} "
+                         f"poses that meet the constraint (best at {np.round(met[0].T_world_tcp[:3, 3], 3).tolist()})")
+
+    def _object_stage(self, stage: StageTask, state: _State) -> PlanStep:
+        c = stage.constraint
+        assert c is not None
+        held = state.held
+        if held is None or (c.active.object is not None and held.object != c.active.object):
+            what = held.object if held else "nothing"
+            raise PlanFailed(stage.index, f"{stage.action}: needs {c.active.object} in the gripper, holds {what}")
+        obj = self.scene.objects[held.object]
+        cfg = self.config
+        problem = self._problem(stage, state, held.T_tcp_object, obj.surface_points(cfg.optimize.object_points),
+                                held.grasp.width, held.object)
+        warm = None
+        if cfg.warm_start and stage.T_world_active is not None:
+            warm = np.asarray(stage.T_world_active, float) @ invert(held.T_tcp_object)
+        v_up = _passive_up(problem)
+        m = cfg.motion
+
+        def key_poses(T: np.ndarray) -> list[np.ndarray]:
+            if stage.action in ("place", "fit", "insert", "hammer"):
+                pre = T.copy()
+                pre[:3, 3] += m.pre_target * v_up
+                return [pre, T]
+            return [T]
+
+        sol = self._choose_target(stage, problem, warm, key_poses, state.q)
+        T = sol.T_world_tcp
+        below = float(state.T[2, 3] - apply(state.T @ held.T_tcp_object, obj.surface_points(64))[:, 2].min())
+        carry = self._carry_z(held.object, below_tcp=below)
+        gripper = "keep"
+        if stage.action == "lift":
+            self._free(state, [T], "transport", stage.index, m.lift_speed, exclude=(held.object,))
+            self._hold(state, "hold", stage.index, m.hold)
+        elif stage.action in ("place", "fit", "insert"):
+            pre = key_poses(T)[0]
+            self._transport(state, pre, carry, stage.index, held.object)
+            self._straight(state, [T], "target", stage.index, m.contact_speed)
+            self._hold(state, "hold", stage.index, 0.2)
+            self._hold(state, "release", stage.index, m.open_seconds, gripper=opening_command(held.opening))
+            back = T.copy()
+            back[:3, 3] -= m.retreat * T[:3, 2]
+            up = back.copy()
+            up[:3, 3] += m.retreat * UP
+            self._straight(state, [back, up], "retreat", stage.index, m.approach_speed)
+            state.held, gripper = None, "open"
+        elif stage.action == "pour":
+            self._pour(state, problem, T, carry, stage.index, held)
+        elif stage.action == "hammer":
+            pre = key_poses(T)[0]
+            strike = T.copy()
+            strike[:3, 3] -= m.strike_depth * v_up
+            self._transport(state, pre, carry, stage.index, held.object)
+            self._straight(state, [T, strike], "target", stage.index, m.press_speed)
+            self._hold(state, "hold", stage.index, m.hammer_hold)
+        self._settle_q(state)
+        return PlanStep(stage_index=stage.index, action=stage.action, constraint_id=c.id, grasp=held.grasp,
+                        T_tcp_object=_r(held.T_tcp_object), held_object=held.object, target=_r(T),
+                        T_world_object_target=_r(T @ held.T_tcp_object), gripper=gripper, waypoints=[0, 0],
+                        losses=_rounded(sol.losses), violation=_violation(sol.distance_m, sol.angle_deg),
+                        optimizer=sol.optimizer, iterations=sol.iterations)
+
+    def _transport(self, state: _State, pre: np.ndarray, carry: float, stage: int, held: str) -> None:
+        """Up to the carry height, across, down to ``pre``: one smoothed free move."""
+        m = self.config.motion
+        up = state.T.copy()
+        up[2, 3] = max(up[2, 3], carry)
+        over = pre.copy()
+        over[2, 3] = max(pre[2, 3], carry)
+        poses = [p for p in (up, over) if np.linalg.norm(p[:3, 3] - state.T[:3, 3]) > 1e-3] + [pre]
+        self._free(state, poses, "transport", stage, m.lift_speed, exclude=(held,))
+
+    def _pour(self, state: _State, problem: PoseProblem, T: np.ndarray, carry: float, stage: int, held: Held) -> None:
+        """Carry the object upright above the target, tilt about its active point onto the target, hold,
+        tilt back the same way."""
+        m = self.config.motion
+        c = problem.constraint
+        tip_tcp = apply(held.T_tcp_object, np.asarray(c.active.p, float))  # the active point in the TCP frame
+        R_up, R_tilt = state.T[:3, :3], T[:3, :3]
+        tip_goal = T[:3, :3] @ tip_tcp + T[:3, 3]
+        # upright, the object's lowest point a little above the passive object's top
+        obj = self.scene.objects[held.object]
+        low = apply(held.T_tcp_object, obj.surface_points(64)) @ R_up.T  # object points from the TCP, world axes
+        tip_up = R_up @ tip_tcp
+        passive_top = self.scene.objects[c.passive.object].top_height()
+        lift = max(0.0, passive_top + 0.015 - (tip_goal[2] - tip_up[2] + low[:, 2].min()))
+        start_tip = tip_goal + lift * UP
+        T_start = state.T.copy()
+        T_start[:3, 3] = start_tip - tip_up
+        self._transport(state, T_start, carry, stage, held.object)
+        angle = rotation_angle(R_up, R_tilt)
+        n = max(2, int(np.ceil(np.degrees(angle) / m.pour_tilt_step_deg)))
+        axis = _rotation_axis(R_up, R_tilt)
+        path = []
+        for k in range(1, n + 1):
+            s = k / n
+            R = axis_angle(axis, s * angle) @ R_up
+            descent = float(np.clip((s - 0.1) / 0.4, 0.0, 1.0))  # the tip comes down early in the tilt
+            tip = start_tip + descent * (tip_goal - start_tip)
+            Tk = T.copy()
+            Tk[:3, :3] = R
+            Tk[:3, 3] = tip - R @ tip_tcp
+            path.append(Tk)
+        self._straight(state, path, "target", stage, m.contact_speed)
+        self._hold(state, "hold", stage, m.pour_hold)
+        self._straight(state, [*path[-2::-1], T_start], "retreat", stage, m.contact_speed)
+
+    # ------------------------------------------------------------------ gripper stages (articulated)
+    def _gripper_stage(self, stage: StageTask, state: _State) -> PlanStep:
+        c = stage.constraint
+        assert c is not None
+        if c.motion is None:
+            raise PlanFailed(stage.index, f"{stage.action}: the constraint has no motion term (kind {c.kind})")
+        m = self.config.motion
+        held = state.held
+        if held is not None and held.articulated:
+            start = state.T.copy()
+            path = motion_waypoints(c.motion, start, True, m.line_step, m.arc_step_deg)
+            if self.reach.path(path[1:], state.q, T_from=start) is None:
+                raise PlanFailed(stage.index, f"{stage.action}: unreachable target: IK cannot follow the "
+                                 f"{c.motion.type} motion of {c.motion.travel:.3g} from the grasp")
+            self._straight(state, path[1:], "motion", stage.index, m.contact_speed)
+            self._hold(state, "release", stage.index, m.open_seconds, gripper=opening_command(held.opening))
+            back = state.T.copy()
+            back[:3, 3] -= m.retreat * back[:3, 2]
+            up = back.copy()
+            up[:3, 3] += m.retreat * UP
+            self._straight(state, [back, up], "retreat", stage.index, m.approach_speed)
+            err = evaluate(c, start, self.scene.objects[c.passive.object].T_world_canon) if \
+                c.passive.object in self.scene.objects else None
+            state.held = None
+            self._settle_q(state)
+            return PlanStep(stage_index=stage.index, action=stage.action, constraint_id=c.id, grasp=held.grasp,
+                            T_tcp_object=None, held_object=held.object, target=_r(path[-1]), gripper="open",
+                            waypoints=[0, 0], optimizer="motion",
+                            violation=_violation(err.distance_m, err.angle_deg) if err else Violation())
+        if held is not None:
+            raise PlanFailed(stage.index, f"{stage.action}: the gripper holds {held.object}, which is not a part "
+                             "the motion moves")
+        problem = self._problem(stage, state, np.eye(4), np.zeros((0, 3)), 0.0, None)
+        motion = c.motion
+
+        def key_poses(T: np.ndarray) -> list[np.ndarray]:
+            return [_pre_contact(T, motion, m.pre_contact), T,
+                    *motion_waypoints(motion, T, False, 0.03, 15.0)[1:]]
+
+        sol = self._choose_target(stage, problem, None, key_poses, state.q)
+        T = sol.T_world_tcp
+        path = motion_waypoints(motion, T, False, m.line_step, m.arc_step_deg)
+        pre = _pre_contact(T, motion, m.pre_contact)
+        hover = pre.copy()
+        hover[2, 3] = max(pre[2, 3], min(pre[2, 3] + 0.10, self._carry_z()))
+        self._hold(state, "close", stage.index, m.close_seconds, gripper=0.0)
+        self._free(state, [hover, pre], "approach", stage.index, m.transit_speed, exclude=())
+        self._straight(state, [T], "pre_target", stage.index, m.approach_speed)
+        speed = m.press_speed if stage.action == "press" else m.contact_speed
+        self._straight(state, path[1:], "motion", stage.index, speed)
+        if stage.action == "press":
+            self._hold(state, "hold", stage.index, m.hold)
+            self._straight(state, [T, pre], "retreat", stage.index, m.approach_speed)
+        else:
+            end = path[-1]
+            back = _pre_contact(end, motion, m.pre_contact, at_end=True)
+            self._straight(state, [back], "retreat", stage.index, m.approach_speed)
+        up = state.T.copy()
+        up[:3, 3] += m.retreat * UP
+        self._straight(state, [up], "retreat", stage.index, m.approach_speed)
+        self._settle_q(state)
+        return PlanStep(stage_index=stage.index, action=stage.action, constraint_id=c.id, target=_r(path[-1]),
+                        gripper="close", waypoints=[0, 0], losses=_rounded(sol.losses),
+                        violation=_violation(sol.distance_m, sol.angle_deg), optimizer=sol.optimizer,
+                        iterations=sol.iterations)
+
+
+# ---------------------------------------------------------------------- small helpers
+def _r(T: np.ndarray) -> list[list[float]]:
+    return np.round(np.asarray(T, float), 7).tolist()
+
+
+def _rounded(d: dict[str, float]) -> dict[str, float]:
+    return {k: float(f"{v:.6g}") for k, v in d.items()}
+
+
+def _violation(d: float | None, a: float | None) -> Violation:
+    return Violation(distance_cm=None if d is None else round(100 * d, 3), angle_deg=None if a is None else round(a, 3))
+
+
+def _unmet(problem: PoseProblem, s: PoseSolution) -> str:
+    """Which loss stayed above its tolerance in the best solution."""
+    c = problem.constraint
+    parts = []
+    if c.distance is not None and s.distance_m is not None and s.distance_m > c.distance.tolerance:
+        parts.append(f"L_C distance error {100 * s.distance_m:.1f} cm stayed above its tolerance "
+                     f"{100 * c.distance.tolerance:.1f} cm")
+    if c.angle is not None and s.angle_deg is not None and s.angle_deg > c.angle.tolerance_deg:
+        parts.append(f"L_C angle error {s.angle_deg:.1f} deg stayed above its tolerance "
+                     f"{c.angle.tolerance_deg:.1f} deg")
+    if s.depth > problem.collision_tolerance:
+        parts.append(f"L_collision: a point stays {100 * s.depth:.1f} cm inside its clearance (tolerance "
+                     f"{100 * problem.collision_tolerance:.1f} cm)")
+    why = "; ".join(parts) or "no pose met the constraint"
+    return f"no pose satisfies the constraint within tolerance ({s.optimizer}, {s.iterations} iterations): {why}"
+
+
+def _passive_up(problem: PoseProblem) -> np.ndarray:
+    """The direction a pre-target backs off along: the passive direction when it points up-ish, else up."""
+    Tp = np.asarray(problem.T_world_passive, float)
+    v = Tp[:3, :3] @ np.asarray(problem.constraint.passive.v, float)
+    v = v / np.linalg.norm(v)
+    return v if v[2] > 0.5 else UP
+
+
+def _spread_orientation(poses: list[np.ndarray]) -> list[np.ndarray]:
+    """The poses with their orientations re-interpolated from the first to the last by path length."""
+    P = np.stack([T[:3, 3] for T in poses])
+    d = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
+    if d[-1] < 1e-9:
+        return poses
+    R0, R1 = poses[0][:3, :3], poses[-1][:3, :3]
+    angle = rotation_angle(R0, R1)
+    axis = _rotation_axis(R0, R1)
+    out = []
+    for T, s in zip(poses, d / d[-1], strict=True):
+        U = T.copy()
+        U[:3, :3] = axis_angle(axis, s * angle) @ R0 if angle > 1e-9 else R0
+        out.append(U)
+    out[-1] = poses[-1]
+    return out
+
+
+def _rotation_axis(R0: np.ndarray, R1: np.ndarray) -> np.ndarray:
+    """Unit axis (world) of the rotation taking R0 to R1 (R1 = Rot(axis, angle) R0)."""
+    D = R1 @ R0.T
+    w = np.array([D[2, 1] - D[1, 2], D[0, 2] - D[2, 0], D[1, 0] - D[0, 1]])
+    n = np.linalg.norm(w)
+    if n > 1e-9:
+        return w / n
+    # 0 or 180 degrees: the eigenvector of eigenvalue 1
+    vals, vecs = np.linalg.eigh((D + D.T) / 2)
+    return vecs[:, int(np.argmax(vals))]
+
+
+def _pre_contact(T: np.ndarray, motion, back: float, at_end: bool = False) -> np.ndarray:
+    """``T`` backed off ``back`` against the motion's direction at the contact (a line's axis; an arc's tangent)."""
+    a = np.asarray(motion.axis, float) / np.linalg.norm(motion.axis)
+    if motion.type == "line":
+        direction = a * np.sign(motion.travel or 1.0)
+    else:
+        r = T[:3, 3] - np.asarray(motion.origin, float)
+        direction = np.cross(a, r) * np.sign(motion.travel or 1.0)
+        if np.linalg.norm(direction) < 1e-9:
+            direction = a
+        direction = direction / np.linalg.norm(direction)
+    out = np.asarray(T, float).copy()
+    out[:3, 3] -= back * direction
+    return out
