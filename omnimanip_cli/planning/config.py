@@ -26,7 +26,7 @@ class GraspParams(_Section):
     pre_grasp: float = Field(0.08, gt=0, description="back-off along the approach axis before the grasp, m")
     lift: float = Field(0.10, ge=0, description="lift after the grasp (none before an articulated motion), m")
     max_ik_checks: int = Field(40, ge=1, description="best-scored candidates checked for IK reachability")
-    min_clearance: float = Field(0.002, ge=0, description="the open gripper may come no closer than this to the "
+    min_clearance: float = Field(0.001, ge=0, description="the open gripper may come no closer than this to the "
                                  "table and other objects, m")
     max_self_penetration: float = Field(0.003, ge=0, description="how deep the open fingers may cut the grasped "
                                         "object's perceived surface, m (perception noise)")

@@ -100,24 +100,47 @@ def first_contacts(mesh: trimesh.Trimesh, count: int, focus: np.ndarray | None, 
     return pts[keep], normals[keep] / n[keep]
 
 
+def closing_directions(normals: np.ndarray, preferred: np.ndarray | None, cone_cos: float,
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closing lines into the object from each first contact: straight along the inward normal, and tilted
+    within the friction cone to lie perpendicular to the preferred approach (so that the hand can come in
+    exactly along it: a lying pen's faceted side still gives a horizontal closing line for a top-down
+    grasp). Returns (point index, direction, cosine to the inward normal)."""
+    n = len(normals)
+    idx, dirs, cos = [np.arange(n)], [-normals], [np.ones(n)]
+    if preferred is not None:
+        d = -normals - (-normals @ preferred)[:, None] * preferred
+        norm = np.linalg.norm(d, axis=1)
+        ok = norm > 1e-6
+        d[ok] /= norm[ok, None]
+        c = np.einsum("ij,ij->i", d, -normals)
+        ok &= (c >= cone_cos) & (c < 1.0 - 1e-6)
+        idx.append(np.flatnonzero(ok))
+        dirs.append(d[ok])
+        cos.append(c[ok])
+    return np.concatenate(idx), np.concatenate(dirs), np.concatenate(cos)
+
+
 def antipodal_pairs(mesh: trimesh.Trimesh, points: np.ndarray, normals: np.ndarray, params: GraspParams,
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(contacts 1 (N, 3), contacts 2 (N, 3), cone cosines (N,)) for every exit of the inward line within the
-    stroke whose normal lies in the friction cone."""
+                    preferred: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(contacts 1 (N, 3), contacts 2 (N, 3), cone cosines (N,)) for every exit of a closing line within the
+    stroke whose normal lies in the friction cone (both contacts' cosines, the smaller one kept)."""
     cone_cos = float(np.cos(np.arctan(params.friction)))
     max_width = MAX_OPENING - 2 * MIN_SIDE_CLEARANCE
     scene = raycasting_scene(mesh.vertices, mesh.faces)
-    origins = points - 1e-4 * normals
-    rays = np.concatenate([origins, -normals], axis=1).astype(np.float32)
+    which, dirs, cos1 = closing_directions(normals, preferred, cone_cos)
+    origins = points[which] - 1e-4 * normals[which]
+    rays = np.concatenate([origins, dirs], axis=1).astype(np.float32)
     hits = scene.list_intersections(o3d.core.Tensor(rays))
     splits = hits["ray_splits"].numpy()
     t_hit = hits["t_hit"].numpy().astype(float)
     prim = hits["primitive_ids"].numpy()
-    ray = np.repeat(np.arange(len(points)), np.diff(splits))
-    cone = np.einsum("ij,ij->i", mesh.face_normals[prim], -normals[ray]) if len(ray) else np.zeros(0)
+    ray = np.repeat(np.arange(len(rays)), np.diff(splits))
+    cone = np.einsum("ij,ij->i", mesh.face_normals[prim], dirs[ray]) if len(ray) else np.zeros(0)
     ok = (t_hit >= params.min_width) & (t_hit <= max_width) & (cone >= cone_cos)
-    ray, t_hit, cone = ray[ok], t_hit[ok], cone[ok]
-    return points[ray], points[ray] - t_hit[:, None] * normals[ray], cone
+    ray, t_hit, cone = ray[ok], t_hit[ok], np.minimum(cone[ok], cos1[ray[ok]])
+    p1 = points[which[ray]]
+    return p1, p1 + t_hit[:, None] * dirs[ray], cone
 
 
 def _rodrigues(axes: np.ndarray, angle: float) -> np.ndarray:
@@ -151,7 +174,7 @@ def candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray | None, 
     each with the closing axis both ways (the hand is symmetric, the wrist is not); never from below."""
     mesh = _outward_mesh(obj.world_vertices, obj.faces)
     pts, normals = first_contacts(mesh, params.samples, focus, 3 * params.heat_sigma, rng)
-    p1, p2, cone = antipodal_pairs(mesh, pts, normals, params)
+    p1, p2, cone = antipodal_pairs(mesh, pts, normals, params, preferred)
     if len(p1) == 0:
         return GraspSet(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0))
     width = np.linalg.norm(p2 - p1, axis=1)
@@ -238,13 +261,14 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
 
 def _clear(scene: PlanningScene, obj: SceneObject, cand: GraspCandidate, params: GraspParams) -> bool:
     """Whether the open hand clears everything at the grasp and the pre-grasp; may raise the TCP along the
-    approach (by up to half a pad) to keep the fingertips off the table. Sets ``terms['clearance']``."""
+    approach (by up to 3/4 of the pad's reach past the TCP: the pads still cover a thin lying object, as the
+    simulator's oracles hold a pen) to keep the fingertips off the table. Sets ``terms['clearance']``."""
     T = cand.T_world_tcp
     table, others, cut = _hand_clearance(scene, obj, T, cand.opening, 60)
     if table < params.min_clearance:
         rise = float(-(T[:3, 2] @ scene.table.normal))
         shift = (params.min_clearance - table) / rise if rise > 0.2 else np.inf
-        if shift <= FINGERTIP_REACH / 2:
+        if shift <= 0.75 * FINGERTIP_REACH:
             T = T.copy()
             T[:3, 3] -= shift * T[:3, 2]
             table, others, cut = _hand_clearance(scene, obj, T, cand.opening, 60)

@@ -25,16 +25,16 @@ import torch
 from omnimanip_cli.artifacts.models import Constraint, Grasp, PlanStep, Violation
 from omnimanip_cli.artifacts.trajectory import PHASES, Trajectory
 from omnimanip_cli.geometry.constraints import evaluate
-from omnimanip_cli.geometry.transforms import apply, axis_angle, invert, rotation_angle
+from omnimanip_cli.geometry.transforms import apply, axis_angle, invert, rotate_about_line, rotation_angle
 from omnimanip_cli.planning.config import SolveConfig
 from omnimanip_cli.planning.grasps import GraspCandidate, HeatPoint, NoGraspError, choose_grasp, rank_grasps
 from omnimanip_cli.planning.gripper import hand_points, opening_command
-from omnimanip_cli.planning.losses import Obstacle, PoseProblem
+from omnimanip_cli.planning.losses import Obstacle, PoseProblem, TorchLoss
 from omnimanip_cli.planning.motions import motion_waypoints
-from omnimanip_cli.planning.optimize import PoseSolution
+from omnimanip_cli.planning.optimize import PoseSolution, solutions_from
 from omnimanip_cli.planning.reach import Reach, follow
 from omnimanip_cli.planning.scene import PlanningScene
-from omnimanip_cli.planning.targets import solve_target
+from omnimanip_cli.planning.targets import goal_point, solve_target
 from omnimanip_cli.planning.trajectory import Segment, assemble, hold
 from omnimanip_cli.robot import panda
 
@@ -278,19 +278,37 @@ class Planner:
                            cfg.collision_margin, state.T, cfg.optimize, cfg.optimize.collision_tolerance)
 
     def _choose_target(self, stage: StageTask, problem: PoseProblem, warm: np.ndarray | None,
-                       extra: Callable[[np.ndarray], list[np.ndarray]] | None, q: np.ndarray) -> PoseSolution:
-        """The best solution that meets the constraint and IK reaches (with the poses ``extra`` adds)."""
+                       path_of: Callable[[np.ndarray], list[np.ndarray]], state: _State) -> PoseSolution:
+        """The best solution that meets the constraint and whose path (``path_of``: the poses the stage goes
+        through from the current TCP pose to the target and on) IK follows without a joint jump."""
         sols = solve_target(problem, self.config, warm)
         met = [s for s in sols if s.met]
         if not met:
             raise PlanFailed(stage.index, f"{stage.action}: {_unmet(problem, sols[0])}")
-        for s in met:
-            poses = extra(s.T_world_tcp) if extra is not None else [s.T_world_tcp]
-            q1 = self.reach.path(poses[:1], q)
-            if q1 is not None and (len(poses) == 1 or self.reach.path(poses[1:], q1, T_from=poses[0]) is not None):
+        tried: list[np.ndarray] = []
+        for s in [*met, *self._turned_about_passive(problem, met[0])]:
+            if any(np.abs(s.T_world_tcp - t).max() < 1e-3 for t in tried):
+                continue  # starts that converged to the same pose
+            tried.append(s.T_world_tcp)
+            if self.reach.path(path_of(s.T_world_tcp), state.q, T_from=state.T, steps=6) is not None:
                 return s
-        raise PlanFailed(stage.index, f"{stage.action}: unreachable target: IK reaches none of the {len(met)} "
-                         f"poses that meet the constraint (best at {np.round(met[0].T_world_tcp[:3, 3], 3).tolist()})")
+        raise PlanFailed(stage.index, f"{stage.action}: unreachable target: IK follows the path to none of the "
+                         f"{len(tried)} distinct poses that meet the constraint (best at "
+                         f"{np.round(met[0].T_world_tcp[:3, 3], 3).tolist()})")
+
+    def _turned_about_passive(self, problem: PoseProblem, sol: PoseSolution, count: int = 12) -> list[PoseSolution]:
+        """``sol`` turned about the passive direction's line through the goal point: the distance and angle
+        terms do not change, so these meet the constraint too where they stay clear (the oracles' search over
+        approach azimuths). The ones that still meet it, best first."""
+        c = problem.constraint
+        Tp = np.asarray(problem.T_world_passive, float)
+        v = Tp[:3, :3] @ np.asarray(c.passive.v, float)
+        goal = goal_point(problem)
+        poses = [rotate_about_line(sol.T_world_tcp, goal, v, 2 * np.pi * k / count) for k in range(1, count)]
+        loss = TorchLoss(problem)
+        T = torch.as_tensor(np.stack(poses))
+        sols = solutions_from(loss, T[:, :3, 3], T[:, :3, :3], sol.iterations, sol.seconds, sol.optimizer)
+        return [s for s in sols if s.met]
 
     def _object_stage(self, stage: StageTask, state: _State) -> PlanStep:
         c = stage.constraint
@@ -308,25 +326,31 @@ class Planner:
             warm = np.asarray(stage.T_world_active, float) @ invert(held.T_tcp_object)
         v_up = _passive_up(problem)
         m = cfg.motion
-
-        def key_poses(T: np.ndarray) -> list[np.ndarray]:
-            if stage.action in ("place", "fit", "insert", "hammer"):
-                pre = T.copy()
-                pre[:3, 3] += m.pre_target * v_up
-                return [pre, T]
-            return [T]
-
-        sol = self._choose_target(stage, problem, warm, key_poses, state.q)
-        T = sol.T_world_tcp
         below = float(state.T[2, 3] - apply(state.T @ held.T_tcp_object, obj.surface_points(64))[:, 2].min())
         carry = self._carry_z(held.object, below_tcp=below)
+
+        def pre_of(T: np.ndarray) -> np.ndarray:
+            pre = T.copy()
+            pre[:3, 3] += m.pre_target * v_up
+            return pre
+
+        def path_of(T: np.ndarray) -> list[np.ndarray]:
+            if stage.action == "lift":
+                return [T]
+            if stage.action == "pour":
+                T_start, tilt = self._pour_path(state, problem, T, held)
+                return [*self._transport_poses(state.T, T_start, carry), *tilt[::4], tilt[-1]]
+            return [*self._transport_poses(state.T, pre_of(T), carry), T]
+
+        sol = self._choose_target(stage, problem, warm, path_of, state)
+        T = sol.T_world_tcp
         gripper = "keep"
         if stage.action == "lift":
             self._free(state, [T], "transport", stage.index, m.lift_speed, exclude=(held.object,))
             self._hold(state, "hold", stage.index, m.hold)
         elif stage.action in ("place", "fit", "insert"):
-            pre = key_poses(T)[0]
-            self._transport(state, pre, carry, stage.index, held.object)
+            self._free(state, self._transport_poses(state.T, pre_of(T), carry), "transport", stage.index,
+                       m.lift_speed, exclude=(held.object,))
             self._straight(state, [T], "target", stage.index, m.contact_speed)
             self._hold(state, "hold", stage.index, 0.2)
             self._hold(state, "release", stage.index, m.open_seconds, gripper=opening_command(held.opening))
@@ -337,12 +361,17 @@ class Planner:
             self._straight(state, [back, up], "retreat", stage.index, m.approach_speed)
             state.held, gripper = None, "open"
         elif stage.action == "pour":
-            self._pour(state, problem, T, carry, stage.index, held)
+            T_start, tilt = self._pour_path(state, problem, T, held)
+            self._free(state, self._transport_poses(state.T, T_start, carry), "transport", stage.index,
+                       m.lift_speed, exclude=(held.object,))
+            self._straight(state, tilt, "target", stage.index, m.contact_speed)
+            self._hold(state, "hold", stage.index, m.pour_hold)
+            self._straight(state, [*tilt[-2::-1], T_start], "retreat", stage.index, m.contact_speed)
         elif stage.action == "hammer":
-            pre = key_poses(T)[0]
             strike = T.copy()
             strike[:3, 3] -= m.strike_depth * v_up
-            self._transport(state, pre, carry, stage.index, held.object)
+            self._free(state, self._transport_poses(state.T, pre_of(T), carry), "transport", stage.index,
+                       m.lift_speed, exclude=(held.object,))
             self._straight(state, [T, strike], "target", stage.index, m.press_speed)
             self._hold(state, "hold", stage.index, m.hammer_hold)
         self._settle_q(state)
@@ -352,25 +381,25 @@ class Planner:
                         losses=_rounded(sol.losses), violation=_violation(sol.distance_m, sol.angle_deg),
                         optimizer=sol.optimizer, iterations=sol.iterations)
 
-    def _transport(self, state: _State, pre: np.ndarray, carry: float, stage: int, held: str) -> None:
-        """Up to the carry height, across, down to ``pre``: one smoothed free move."""
-        m = self.config.motion
-        up = state.T.copy()
+    @staticmethod
+    def _transport_poses(T_from: np.ndarray, pre: np.ndarray, carry: float) -> list[np.ndarray]:
+        """Up to the carry height, across, down to ``pre``, the orientation turning along the way."""
+        up = T_from.copy()
         up[2, 3] = max(up[2, 3], carry)
         over = pre.copy()
         over[2, 3] = max(pre[2, 3], carry)
-        poses = [p for p in (up, over) if np.linalg.norm(p[:3, 3] - state.T[:3, 3]) > 1e-3] + [pre]
-        self._free(state, poses, "transport", stage, m.lift_speed, exclude=(held,))
+        poses = [p for p in (up, over) if np.linalg.norm(p[:3, 3] - T_from[:3, 3]) > 1e-3] + [pre]
+        return _spread_orientation([T_from, *poses])[1:]
 
-    def _pour(self, state: _State, problem: PoseProblem, T: np.ndarray, carry: float, stage: int, held: Held) -> None:
-        """Carry the object upright above the target, tilt about its active point onto the target, hold,
-        tilt back the same way."""
+    def _pour_path(self, state: _State, problem: PoseProblem, T: np.ndarray, held: Held,
+                   ) -> tuple[np.ndarray, list[np.ndarray]]:
+        """The upright start above the target (the held object's lowest point just over the passive object's
+        top) and the tilt about the active point from there onto the target ``T``."""
         m = self.config.motion
         c = problem.constraint
         tip_tcp = apply(held.T_tcp_object, np.asarray(c.active.p, float))  # the active point in the TCP frame
         R_up, R_tilt = state.T[:3, :3], T[:3, :3]
         tip_goal = T[:3, :3] @ tip_tcp + T[:3, 3]
-        # upright, the object's lowest point a little above the passive object's top
         obj = self.scene.objects[held.object]
         low = apply(held.T_tcp_object, obj.surface_points(64)) @ R_up.T  # object points from the TCP, world axes
         tip_up = R_up @ tip_tcp
@@ -379,7 +408,6 @@ class Planner:
         start_tip = tip_goal + lift * UP
         T_start = state.T.copy()
         T_start[:3, 3] = start_tip - tip_up
-        self._transport(state, T_start, carry, stage, held.object)
         angle = rotation_angle(R_up, R_tilt)
         n = max(2, int(np.ceil(np.degrees(angle) / m.pour_tilt_step_deg)))
         axis = _rotation_axis(R_up, R_tilt)
@@ -393,9 +421,7 @@ class Planner:
             Tk[:3, :3] = R
             Tk[:3, 3] = tip - R @ tip_tcp
             path.append(Tk)
-        self._straight(state, path, "target", stage, m.contact_speed)
-        self._hold(state, "hold", stage, m.pour_hold)
-        self._straight(state, [*path[-2::-1], T_start], "retreat", stage, m.contact_speed)
+        return T_start, path
 
     # ------------------------------------------------------------------ gripper stages (articulated)
     def _gripper_stage(self, stage: StageTask, state: _State) -> PlanStep:
@@ -432,11 +458,10 @@ class Planner:
         problem = self._problem(stage, state, np.eye(4), np.zeros((0, 3)), 0.0, None)
         motion = c.motion
 
-        def key_poses(T: np.ndarray) -> list[np.ndarray]:
-            return [_pre_contact(T, motion, m.pre_contact), T,
-                    *motion_waypoints(motion, T, False, 0.03, 15.0)[1:]]
+        def path_of(T: np.ndarray) -> list[np.ndarray]:
+            return [_pre_contact(T, motion, m.pre_contact), T, *motion_waypoints(motion, T, False, 0.03, 15.0)[1:]]
 
-        sol = self._choose_target(stage, problem, None, key_poses, state.q)
+        sol = self._choose_target(stage, problem, None, path_of, state)
         T = sol.T_world_tcp
         path = motion_waypoints(motion, T, False, m.line_step, m.arc_step_deg)
         pre = _pre_contact(T, motion, m.pre_contact)

@@ -57,22 +57,24 @@ def pen_mesh(length: float = 0.14, radius: float = 0.006) -> trimesh.Trimesh:
 
 
 def holder_mesh(radius: float = 0.022, height: float = 0.08, wall: float = 0.004) -> trimesh.Trimesh:
-    """An open cylinder (a pen holder) with a floor: a closed surface with a cavity."""
-    outer = trimesh.creation.cylinder(radius=radius, height=height, sections=24)
-    outer.apply_translation([0, 0, height / 2])
-    inner = trimesh.creation.cylinder(radius=radius - wall, height=height, sections=24)
-    inner.apply_translation([0, 0, height / 2 + 0.006])
-    return outer.difference(inner)
+    """An open cylinder (a pen holder) with a floor: closed shells that touch but do not overlap (the signed
+    distance's inside test counts crossings)."""
+    ring = trimesh.creation.annulus(r_min=radius - wall, r_max=radius, height=height, sections=24)
+    ring.apply_translation([0, 0, height / 2])
+    floor = trimesh.creation.cylinder(radius=radius - wall, height=0.006, sections=24)
+    floor.apply_translation([0, 0, 0.003])
+    return trimesh.util.concatenate([ring, floor])
 
 
 def drawer_mesh() -> trimesh.Trimesh:
-    """A cabinet front (canonical +x towards the robot) with a vertical bar handle 4 cm in front of it."""
+    """A cabinet (canonical +x out of the front) 16 cm tall with a horizontal bar handle along y, 5 cm in front
+    of the front and 2.5 cm below the top (the simulator's cabinet), on two posts at its ends."""
     body = box_mesh((0.20, 0.26, 0.16))
-    bar = trimesh.creation.cylinder(radius=0.006, height=0.07, sections=12)
-    bar.apply_translation([0.10 + 0.04, 0.0, 0.09])
-    posts = [trimesh.creation.box(extents=(0.04, 0.01, 0.01)) for _ in range(2)]
-    posts[0].apply_translation([0.12, 0.0, 0.06])
-    posts[1].apply_translation([0.12, 0.0, 0.12])
+    bar = trimesh.creation.cylinder(radius=0.008, height=0.11, sections=12)
+    bar.apply_transform(pose(np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]]), (0.10 + 0.05, 0.0, 0.135)))
+    posts = [trimesh.creation.box(extents=(0.042, 0.01, 0.01)) for _ in range(2)]  # front to bar, no overlap
+    posts[0].apply_translation([0.121, 0.05, 0.135])
+    posts[1].apply_translation([0.121, -0.05, 0.135])
     return trimesh.util.concatenate([body, bar, *posts])
 
 
@@ -178,3 +180,83 @@ def cup_and_dish() -> tuple[list[Obj], list[StageSpec]]:
     lift = object_constraint(1, "point_to_point", "cup", [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], "dish", [0.0, 0.0, 0.012],
                              [0.0, 0.0, 1.0], 0.15, 0.02)
     return [cup, dish], [StageSpec("grasp", None, "cup", g), StageSpec("lift", "cup", "dish", lift)]
+
+
+def pen_and_holder() -> tuple[list[Obj], list[StageSpec]]:
+    """insert_pen: grasp the lying pen at its middle from above; its tip end 2 cm above the holder's floor
+    centre, along the holder's up axis, pen axis vertical (the tip end down)."""
+    pen = Obj("pen", pen_mesh(), pose(rot_z(0.3), (0.45, -0.12, 0.0)), {"centroid": [0.0, 0.0, 0.006]})
+    holder = Obj("holder", holder_mesh(), pose(None, (0.55, 0.12, 0.0)), {"opening_center": [0.0, 0.0, 0.08]})
+    g = grasp_constraint(0, "pen", "centroid", [0.0, 0.0, 0.006], [0.0, 0.0, -1.0])
+    ins = object_constraint(1, "axis_alignment", "pen", [-0.07, 0.0, 0.006], [-1.0, 0.0, 0.0], "holder",
+                            [0.0, 0.0, 0.006], [0.0, 0.0, 1.0], 0.02, 0.01, theta=180.0, theta_tol=15.0)
+    return [pen, holder], [StageSpec("grasp", None, "pen", g), StageSpec("insert", "pen", "holder", ins)]
+
+
+def drawer() -> tuple[list[Obj], list[StageSpec]]:
+    """open_drawer: grasp the bar handle from above, pull 12 cm along the cabinet's +x (out of the front)."""
+    yaw = np.pi + 0.2  # the front (canonical +x) faces the robot
+    T = pose(rot_z(yaw), (0.75, 0.05, 0.0))
+    cab = Obj("drawer", drawer_mesh(), T, {"handle": [0.15, 0.0, 0.135]})
+    g = grasp_constraint(0, "drawer", "handle", [0.15, 0.0, 0.135], [0.0, 0.0, -1.0], angle_tol=30.0)
+    front = T[:3, :3] @ np.array([1.0, 0.0, 0.0])
+    pull = motion_constraint(1, "line_motion", "drawer", [0.15, 0.0, 0.135], [1.0, 0.0, 0.0], 0.0,
+                             MotionTerm(type="line", origin=apply(T, np.array([0.15, 0.0, 0.135])).tolist(),
+                                        axis=front.tolist(), travel=0.12))
+    return [cab], [StageSpec("grasp", None, "drawer", g), StageSpec("pull", None, "drawer", pull)]
+
+
+def button() -> tuple[list[Obj], list[StageSpec]]:
+    """press_red_button: closed fingertips on the cap top, press 8 mm down."""
+    btn = Obj("red_button", cup_mesh(0.03, 0.04), pose(None, (0.5, -0.1, 0.0)), {"button_top": [0.0, 0.0, 0.04]})
+    top = [0.5, -0.1, 0.04]
+    press = motion_constraint(0, "line_motion", "red_button", [0.0, 0.0, 0.04], [0.0, 0.0, 1.0], 0.0,
+                              MotionTerm(type="line", origin=top, axis=[0.0, 0.0, -1.0], travel=0.008),
+                              active_p=[0.0, 0.0, 0.011])
+    return [btn], [StageSpec("press", None, "red_button", press)]
+
+
+def lid_on_hinge() -> tuple[list[Obj], list[StageSpec]]:
+    """close_laptop: closed fingers behind a lid standing up on a hinge along world y, pushed 80 degrees down
+    about the hinge (towards -x, away from the robot)."""
+    lid = Obj("laptop", box_mesh((0.008, 0.26, 0.18)), pose(None, (0.58, 0.0, 0.02)), {"part": [0.008, 0.0, 0.15]})
+    base = Obj("laptop_base", box_mesh((0.2, 0.26, 0.02)), pose(None, (0.48, 0.0, 0.0)))
+    hinge = [0.58, 0.0, 0.02]
+    push = motion_constraint(0, "hinge_arc", "laptop", [0.004, 0.0, 0.15], [1.0, 0.0, 0.0], 0.02,
+                             MotionTerm(type="hinge", origin=hinge, axis=[0.0, 1.0, 0.0], travel=-80.0))
+    return [lid, base], [StageSpec("push", None, "laptop", push)]
+
+
+def jar() -> tuple[list[Obj], list[StageSpec]]:
+    """open_jar: grasp the knob bar on the lid from above, turn 120 degrees counter-clockwise about +z."""
+    body = cup_mesh(0.04, 0.11)
+    knob = trimesh.creation.box(extents=(0.05, 0.012, 0.015))
+    knob.apply_translation([0, 0, 0.1175])
+    T = pose(rot_z(0.5), (0.5, 0.1, 0.0))
+    j = Obj("jar", trimesh.util.concatenate([body, knob]), T, {"top_center": [0.0, 0.0, 0.118]})
+    g = grasp_constraint(0, "jar", "top_center", [0.0, 0.0, 0.118], [0.0, 0.0, -1.0], angle_tol=20.0)
+    axis_point = apply(T, np.array([0.0, 0.0, 0.118])).tolist()
+    turn = motion_constraint(1, "axis_turn", "jar", [0.0, 0.0, 0.118], [0.0, 0.0, 1.0], 0.0,
+                             MotionTerm(type="turn", origin=axis_point, axis=[0.0, 0.0, 1.0], travel=120.0))
+    return [j], [StageSpec("grasp", None, "jar", g), StageSpec("rotate", None, "jar", turn)]
+
+
+def teapot_and_cup() -> tuple[list[Obj], list[StageSpec]]:
+    """pour_tea: grasp the handle (canonical +x) tilted from above; the spout tip 4 cm above the cup's opening,
+    the pot's up axis 110 degrees from the cup's."""
+    body = cup_mesh(0.05, 0.10)
+    handle = trimesh.creation.box(extents=(0.012, 0.014, 0.06))
+    handle.apply_translation([0.075, 0.0, 0.06])
+    spout = trimesh.creation.box(extents=(0.05, 0.02, 0.02))
+    spout.apply_translation([-0.075, 0.0, 0.08])
+    pot = Obj("teapot", trimesh.util.concatenate([body, handle, spout]), pose(rot_z(np.pi / 2), (0.5, 0.2, 0.0)),
+              {"handle": [0.075, 0.0, 0.06], "tip": [-0.1, 0.0, 0.085]})
+    cup = Obj("cup", cup_mesh(0.045, 0.07), pose(None, (0.5, -0.02, 0.0)), {"opening_center": [0.0, 0.0, 0.07]})
+    g = grasp_constraint(0, "teapot", "handle", [0.075, 0.0, 0.06], [-0.6, 0.0, -0.8], angle_tol=45.0)
+    pour = object_constraint(1, "point_to_point", "teapot", [-0.1, 0.0, 0.085], [0.0, 0.0, 1.0], "cup",
+                             [0.0, 0.0, 0.07], [0.0, 0.0, 1.0], 0.04, 0.01, theta=110.0, theta_tol=10.0)
+    return [pot, cup], [StageSpec("grasp", None, "teapot", g), StageSpec("pour", "teapot", "cup", pour)]
+
+
+SCENES = {"cup_and_dish": cup_and_dish, "pen_and_holder": pen_and_holder, "drawer": drawer, "button": button,
+          "lid_on_hinge": lid_on_hinge, "jar": jar, "teapot_and_cup": teapot_and_cup}
