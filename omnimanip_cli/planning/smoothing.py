@@ -1,6 +1,7 @@
 """Smoothing a TCP path's positions with a QP (cvxpy + Clarabel): minimum acceleration along the path, both
 ends fixed, each point within its tolerance of the reference, inside the workspace box, and on the free side
-of linearised keep-out half-spaces n . x >= b (one per point and nearby obstacle)."""
+of linearised keep-out half-spaces n . x >= b (one per point and nearby obstacle). A reference point closer
+than a half-space wants is pushed out as far as its tolerance allows, never closer than it was."""
 
 from __future__ import annotations
 
@@ -40,10 +41,11 @@ def smooth_positions(reference: np.ndarray, tolerance: np.ndarray, lower: np.nda
     cost = cp.sum_squares(acc) + closeness * cp.sum_squares(x - ref) * (1.0 / n)
     cons = [x >= np.maximum(lo, ref - tol[:, None]), x <= np.minimum(hi, ref + tol[:, None])]
     if len(keepout.index):
-        ok = np.einsum("ij,ij->i", keepout.normal, ref[keepout.index]) >= keepout.offset - 1e-9
-        idx, N, b = keepout.index[ok], keepout.normal[ok], keepout.offset[ok]
-        if len(idx):
-            cons.append(cp.sum(cp.multiply(N, x[idx, :]), axis=1) >= b)
+        idx, N = keepout.index, keepout.normal
+        # a reference point too close moves out only as far as its tolerance box lets it (n . d <= tol for
+        # any unit n inside a box of half-width tol, so 0.9 tol is always within reach)
+        b = np.minimum(keepout.offset, np.einsum("ij,ij->i", N, ref[idx]) + 0.9 * tol[idx])
+        cons.append(cp.sum(cp.multiply(N, x[idx, :]), axis=1) >= b)
     problem = cp.Problem(cp.Minimize(cost), cons)
     try:
         problem.solve(solver=cp.CLARABEL)
