@@ -58,7 +58,9 @@ class OptimizerParams(_Section):
 
 class BaselineParams(_Section):
     maxiter: int = Field(200, ge=1, description="SLSQP iterations")
-    annealing_maxiter: int = Field(200, ge=1, description="dual_annealing global iterations (ReKep uses 200)")
+    annealing_maxiter: int = Field(200, ge=1, description="dual_annealing global iterations")
+    annealing_maxfun: int = Field(5000, ge=10, description="dual_annealing's budget of objective evaluations "
+                                  "(ReKep samples 5000)")
     seed: int = Field(0, description="dual_annealing seed")
 
 

@@ -118,7 +118,7 @@ class SolveStage(Stage):
             failure = PlanArtifact(optimizer=cfg.optimizer, stages=[],
                                    failure=PlanFailure(stage_index=e.stage_index, reason=e.reason))
             write_artifact(ctx.out / "plan.json", failure)
-            raise StageFailed(f"solve: stage {e.stage_index}: {e.reason}", record=("plan.json",)) from e
+            raise StageFailed(f"solve: stage {e.stage_index}: {e.reason}", keep_outputs=True) from e
         write_trajectory(ctx.out / "trajectory.npz", plan.trajectory)
         write_artifact(ctx.out / "plan.json", PlanArtifact(optimizer=cfg.optimizer, stages=plan.steps,
                                                            seconds=round(plan.seconds, 4)))
