@@ -65,9 +65,10 @@ class BaselineParams(_Section):
 
 
 class SDFParams(_Section):
-    voxel: float = Field(0.006, gt=0, description="grid spacing of an object's signed distance field, m")
-    padding: float = Field(0.04, gt=0, description="grid margin around the mesh, m")
-    max_cells: int = Field(72, ge=8, description="most cells along one axis (coarser voxels for large objects)")
+    voxel: float = Field(0.008, gt=0, description="grid spacing of an object's signed distance field, m (6 mm "
+                         "took twice as long to build on a 90k-face cabinet)")
+    padding: float = Field(0.03, gt=0, description="grid margin around the mesh, m")
+    max_cells: int = Field(64, ge=8, description="most cells along one axis (coarser voxels for large objects)")
 
 
 class MotionParams(_Section):

@@ -206,13 +206,16 @@ def candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray | None, 
 
 
 def _hand_clearance(scene: PlanningScene, obj: SceneObject, T: np.ndarray, opening: float, n_points: int,
-                    ) -> tuple[float, float, float]:
-    """(table clearance, clearance from other objects, deepest cut into the object itself) of the hand."""
-    pts = apply(T, hand_points(opening, n_points))
-    table = float(scene.table.height_of(pts).min())
-    others = float(scene.distance(pts, obj.name).min()) if len(scene.objects) > 1 else np.inf
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per pose of ``T`` (N, 4, 4): the hand's clearance from the table and from the other objects, and the
+    deepest cut into the object itself (m)."""
+    local_pts = hand_points(opening, n_points)
+    pts = (np.einsum("nij,kj->nki", T[:, :3, :3], local_pts) + T[:, None, :3, 3]).reshape(-1, 3)
+    n = len(T)
+    table = scene.table.height_of(pts).reshape(n, -1).min(axis=1)
+    others = scene.distance(pts, obj.name).reshape(n, -1).min(axis=1)
     local = (pts - obj.T_world_canon[:3, 3]) @ obj.T_world_canon[:3, :3]
-    own = float(obj.sdf.query(local).min())
+    own = obj.sdf.query(local).reshape(n, -1).min(axis=1)
     return table, others, -own
 
 
@@ -244,43 +247,52 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
              "approach": (1.0 + cands.T[:, :3, 2] @ ref) / 2.0, "antipodal": cands.antipodal}
     score = sum(w.get(k, 0.0) * v for k, v in terms.items())
     kept: list[GraspCandidate] = []
-    for i in np.argsort(-score, kind="stable"):
-        opening = min(MAX_OPENING, float(cands.width[i]) + 2 * params.finger_clearance)
-        cand = GraspCandidate(cands.T[i].copy(), float(cands.width[i]), opening, cands.contacts[i], float(score[i]),
-                              {k: float(v[i]) for k, v in terms.items()})
-        if _clear(scene, obj, cand, params):
-            cand.score += w.get("clearance", 0.0) * cand.terms["clearance"]
-            kept.append(cand)
-            if keep is not None and len(kept) >= keep:
-                break
+    order = np.argsort(-score, kind="stable")
+    for chunk in np.array_split(order, max(1, int(np.ceil(len(order) / 64)))):
+        openings = np.minimum(MAX_OPENING, cands.width[chunk] + 2 * params.finger_clearance)
+        T, clear = _clear(scene, obj, cands.T[chunk], openings, params)
+        for j, i in enumerate(chunk):
+            if np.isfinite(clear[j]):
+                terms_i = {k: float(v[i]) for k, v in terms.items()}
+                terms_i["clearance"] = float(min(clear[j], 0.03) / 0.03)
+                kept.append(GraspCandidate(T[j], float(cands.width[i]), float(openings[j]), cands.contacts[i],
+                                           float(score[i] + w.get("clearance", 0.0) * terms_i["clearance"]),
+                                           terms_i))
+        if keep is not None and len(kept) >= keep:
+            break
     if not kept:
         raise NoGraspError(f"all {len(cands)} antipodal grasps on {obj.name} that meet the grasp constraint make the "
                            "open hand hit the table, another object or the object itself")
-    return sorted(kept, key=lambda c: -c.score)
+    return sorted(kept, key=lambda c: -c.score)[:keep]
 
 
-def _clear(scene: PlanningScene, obj: SceneObject, cand: GraspCandidate, params: GraspParams) -> bool:
-    """Whether the open hand clears everything at the grasp and the pre-grasp; may raise the TCP along the
-    approach (by up to 3/4 of the pad's reach past the TCP: the pads still cover a thin lying object, as the
-    simulator's oracles hold a pen) to keep the fingertips off the table. Sets ``terms['clearance']``."""
-    T = cand.T_world_tcp
-    table, others, cut = _hand_clearance(scene, obj, T, cand.opening, 60)
-    if table < params.min_clearance:
-        rise = float(-(T[:3, 2] @ scene.table.normal))
-        shift = (params.min_clearance - table) / rise if rise > 0.2 else np.inf
-        if shift <= 0.75 * FINGERTIP_REACH:
-            T = T.copy()
-            T[:3, 3] -= shift * T[:3, 2]
-            table, others, cut = _hand_clearance(scene, obj, T, cand.opening, 60)
-    pre = T.copy()
-    pre[:3, 3] -= params.pre_grasp * T[:3, 2]
-    table_pre, others_pre, cut_pre = _hand_clearance(scene, obj, pre, cand.opening, 60)
-    if min(table, table_pre, others, others_pre) < params.min_clearance or \
-            max(cut, cut_pre) > params.max_self_penetration:
-        return False
-    cand.T_world_tcp = T
-    cand.terms["clearance"] = float(min(min(table, others), 0.03) / 0.03)
-    return True
+def _clear(scene: PlanningScene, obj: SceneObject, T: np.ndarray, openings: np.ndarray, params: GraspParams,
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """The grasp poses (raised along the approach, by up to 3/4 of the pads' reach past the TCP, to keep the
+    fingertips off the table: the pads still cover a thin lying object, as the simulator's oracles hold a
+    pen) and their clearance (inf where the open hand hits the table, another object or the object itself
+    at the grasp or the pre-grasp)."""
+    T = T.copy()
+    out = np.full(len(T), np.nan)
+    for opening in np.unique(openings):
+        sel = np.flatnonzero(openings == opening)
+        Ts = T[sel]
+        table, others, cut = _hand_clearance(scene, obj, Ts, float(opening), 60)
+        rise = -(Ts[:, :3, 2] @ scene.table.normal)
+        shift = np.where(rise > 0.2, (params.min_clearance - table) / np.maximum(rise, 0.2), np.inf)
+        lift = (table < params.min_clearance) & (shift <= 0.75 * FINGERTIP_REACH)
+        Ts[lift, :3, 3] -= shift[lift, None] * Ts[lift, :3, 2]
+        if lift.any():
+            table[lift], others[lift], cut[lift] = (a[lift] for a in _hand_clearance(scene, obj, Ts, float(opening),
+                                                                                        60))
+        pre = Ts.copy()
+        pre[:, :3, 3] -= params.pre_grasp * Ts[:, :3, 2]
+        table_pre, others_pre, cut_pre = _hand_clearance(scene, obj, pre, float(opening), 60)
+        ok = (np.minimum.reduce([table, table_pre, others, others_pre]) >= params.min_clearance) & \
+            (np.maximum(cut, cut_pre) <= params.max_self_penetration)
+        T[sel] = Ts
+        out[sel] = np.where(ok, np.minimum(table, others), np.nan)
+    return T, out
 
 
 def _gap(c: Constraint, d: np.ndarray, a: np.ndarray) -> np.ndarray:

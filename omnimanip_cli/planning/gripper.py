@@ -8,6 +8,7 @@ flange, so a hand-frame z becomes ``z - TCP_OFFSET`` here. ``opening`` is the ga
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -51,9 +52,14 @@ def box_surface_points(box: Box, spacing: float) -> np.ndarray:
     return g[on_face] + box.centre
 
 
-def hand_points(opening: float, count: int = 120, parts: tuple[str, ...] | None = None) -> np.ndarray:
-    """About ``count`` points on the hand's boxes (TCP frame); ``parts`` picks boxes by name prefix."""
-    boxes = [b for b in hand_boxes(opening) if parts is None or b.name.split("_")[-1] in parts or b.name in parts]
+def hand_points(opening: float, count: int = 120) -> np.ndarray:
+    """About ``count`` points on the hand's boxes (TCP frame), for the opening rounded to 0.1 mm (cached)."""
+    return _hand_points(round(float(np.clip(opening, 0.0, MAX_OPENING)), 4), int(count)).copy()
+
+
+@lru_cache(maxsize=256)
+def _hand_points(opening: float, count: int) -> np.ndarray:
+    boxes = hand_boxes(opening)
     area = sum(8 * (b.half[0] * b.half[1] + b.half[1] * b.half[2] + b.half[0] * b.half[2]) for b in boxes)
     spacing = float(np.sqrt(area / max(count, 1)))
     return np.concatenate([box_surface_points(b, spacing) for b in boxes])

@@ -31,12 +31,10 @@ class SceneObject:
         return apply(self.T_world_canon, self.vertices)
 
     def surface_points(self, count: int, seed: int = 0) -> np.ndarray:
-        """About ``count`` points spread evenly over the canonical surface (cached, deterministic)."""
+        """``count`` points drawn over the canonical surface by area (cached, deterministic)."""
         if count not in self._samples:
             mesh = trimesh.Trimesh(self.vertices, self.faces, process=False)
-            pts, _ = trimesh.sample.sample_surface_even(mesh, count, seed=seed)
-            if len(pts) < count // 2:  # very uneven faces: fall back to area-weighted samples
-                pts, _ = trimesh.sample.sample_surface(mesh, count, seed=seed)
+            pts, _ = trimesh.sample.sample_surface(mesh, count, seed=seed)
             self._samples[count] = np.asarray(pts, dtype=float)
         return self._samples[count]
 
