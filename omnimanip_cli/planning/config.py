@@ -107,8 +107,11 @@ class TrajectoryParams(_Section):
     workspace_min: list[float] = Field([0.05, -0.7, 0.0], min_length=3, max_length=3,
                                        description="TCP bounds (world, m); z is added to the table height")
     workspace_max: list[float] = Field([0.9, 0.7, 0.8], min_length=3, max_length=3)
-    max_joint_step: float = Field(0.12, gt=0, description="largest joint change between waypoints the IK path "
-                                  "may take (rad per dt): larger is an IK branch flip")
+    max_joint_speed: float = Field(1.5, gt=0, description="joint speed the timing allows (rad/s); waypoints are "
+                                   "inserted where the IK path would be faster (the arm lagged 9 cm behind a pour "
+                                   "tilt timed by TCP speeds alone)")
+    max_joint_jump: float = Field(0.15, gt=0, description="a joint change this large between inserted waypoints "
+                                  "is an IK branch flip: the trajectory is unreachable (rad)")
 
 
 class SolveConfig(_Section):

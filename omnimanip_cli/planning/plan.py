@@ -25,7 +25,7 @@ import torch
 from omnimanip_cli.artifacts.models import Constraint, Grasp, PlanStep, Violation
 from omnimanip_cli.artifacts.trajectory import PHASES, Trajectory
 from omnimanip_cli.geometry.constraints import evaluate
-from omnimanip_cli.geometry.transforms import apply, axis_angle, invert, rotate_about_line, rotation_angle
+from omnimanip_cli.geometry.transforms import apply, axis_angle, invert, pose, rotate_about_line, rotation_angle
 from omnimanip_cli.planning.config import SolveConfig
 from omnimanip_cli.planning.grasps import GraspCandidate, HeatPoint, NoGraspError, choose_grasp, rank_grasps
 from omnimanip_cli.planning.gripper import hand_points, opening_command
@@ -131,13 +131,14 @@ class Planner:
             step.seconds = round(time.perf_counter() - t_stage, 4)
             steps.append(step)
         traj = assemble(state.segments, self.config.trajectory, self.scene.table.z)
-        q, bad = follow(self.reach, traj.T_world_tcp, self.q_start, self.config.trajectory.max_joint_step)
-        if q is None:
+        p = self.config.trajectory
+        timed, bad = follow(self.reach, traj, self.q_start, p.max_joint_speed, p.max_joint_jump)
+        if timed is None:
             s = int(traj.stage[bad])
             where = np.round(traj.T_world_tcp[bad][:3, 3], 3).tolist()
             raise PlanFailed(s, f"unreachable target: IK cannot follow the trajectory at waypoint {bad} "
                              f"({PHASES[int(traj.phase[bad])]}, TCP at {where})")
-        traj.q = q
+        traj = timed
         for step in steps:
             idx = np.flatnonzero(traj.stage == step.stage_index)
             step.waypoints = [int(idx[0]), int(idx[-1])] if len(idx) else [0, 0]
@@ -393,35 +394,45 @@ class Planner:
 
     def _pour_path(self, state: _State, problem: PoseProblem, T: np.ndarray, held: Held,
                    ) -> tuple[np.ndarray, list[np.ndarray]]:
-        """The upright start above the target (the held object's lowest point just over the passive object's
-        top) and the tilt about the active point from there onto the target ``T``."""
+        """The upright start and the tilt onto the target ``T``: a pure tilt in the vertical plane holding the
+        held object's axis (the constraint's active direction), about the active point, which comes down to
+        the goal early in the tilt. The start is raised until the held object clears everything all along
+        the tilt (the first of a few clearances that does)."""
         m = self.config.motion
         c = problem.constraint
         tip_tcp = apply(held.T_tcp_object, np.asarray(c.active.p, float))  # the active point in the TCP frame
-        R_up, R_tilt = state.T[:3, :3], T[:3, :3]
+        v_up = _passive_up(problem)
+        v_tilted = T[:3, :3] @ (held.T_tcp_object[:3, :3] @ np.asarray(c.active.v, float))
+        angle = float(np.arccos(np.clip(v_up @ v_tilted, -1.0, 1.0)))
+        axis = np.cross(v_up, v_tilted)
+        axis = axis / np.linalg.norm(axis) if np.linalg.norm(axis) > 1e-9 else _rotation_axis(state.T[:3, :3],
+                                                                                             T[:3, :3])
+        R_up = axis_angle(axis, -angle) @ T[:3, :3]  # the hand with the object upright, heading as at the target
         tip_goal = T[:3, :3] @ tip_tcp + T[:3, 3]
         obj = self.scene.objects[held.object]
-        low = apply(held.T_tcp_object, obj.surface_points(64)) @ R_up.T  # object points from the TCP, world axes
-        tip_up = R_up @ tip_tcp
+        pts = apply(held.T_tcp_object, obj.surface_points(64))
         passive_top = self.scene.objects[c.passive.object].top_height()
-        lift = max(0.0, passive_top + 0.015 - (tip_goal[2] - tip_up[2] + low[:, 2].min()))
-        start_tip = tip_goal + lift * UP
-        T_start = state.T.copy()
-        T_start[:3, 3] = start_tip - tip_up
-        angle = rotation_angle(R_up, R_tilt)
         n = max(2, int(np.ceil(np.degrees(angle) / m.pour_tilt_step_deg)))
-        axis = _rotation_axis(R_up, R_tilt)
-        path = []
-        for k in range(1, n + 1):
-            s = k / n
-            R = axis_angle(axis, s * angle) @ R_up
-            descent = float(np.clip((s - 0.1) / 0.4, 0.0, 1.0))  # the tip comes down early in the tilt
-            tip = start_tip + descent * (tip_goal - start_tip)
-            Tk = T.copy()
-            Tk[:3, :3] = R
-            Tk[:3, 3] = tip - R @ tip_tcp
-            path.append(Tk)
-        return T_start, path
+        loss = TorchLoss(problem)
+        best: tuple[float, np.ndarray, list[np.ndarray]] | None = None
+        for clearance in (0.015, 0.04, 0.07):
+            low = float((pts @ R_up.T)[:, 2].min() - (R_up @ tip_tcp)[2])  # lowest point below the tip, upright
+            start_tip = tip_goal + max(0.0, passive_top + clearance - (tip_goal[2] + low)) * UP
+            path = []
+            for k in range(0, n + 1):
+                s = k / n
+                R = axis_angle(axis, s * angle) @ R_up
+                descent = float(np.clip((s - 0.1) / 0.4, 0.0, 1.0))  # the tip comes down early in the tilt
+                tip = start_tip + descent * (tip_goal - start_tip)
+                path.append(pose(R, tip - R @ tip_tcp))
+            P = torch.as_tensor(np.stack(path))
+            depth = float(loss(P[:, :3, 3], P[:, :3, :3]).depth.max())
+            if best is None or depth < best[0]:
+                best = (depth, path[0], path[1:])
+            if depth <= problem.collision_tolerance:
+                break
+        assert best is not None
+        return best[1], best[2]
 
     # ------------------------------------------------------------------ gripper stages (articulated)
     def _gripper_stage(self, stage: StageTask, state: _State) -> PlanStep:

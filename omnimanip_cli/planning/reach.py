@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from omnimanip_cli.artifacts.trajectory import Trajectory
 from omnimanip_cli.geometry.transforms import matrix_from_quat, pose, quat_from_matrix, slerp
 from omnimanip_cli.robot.errors import IKError
 from omnimanip_cli.robot.ik import TcpIK
@@ -45,15 +46,49 @@ class Reach:
         return q
 
 
-def follow(reach: Reach, T_world_tcp: np.ndarray, q_start: np.ndarray, max_step: float,
-           ) -> tuple[np.ndarray | None, int]:
-    """Joint angles (N, 7) for every waypoint, warm-started one from the next; (None, index) at the first
-    waypoint IK cannot reach or reaches only with a joint jump larger than ``max_step``."""
+def follow(reach: Reach, traj: Trajectory, q_start: np.ndarray, max_speed: float, max_jump: float,
+           ) -> tuple[Trajectory | None, int]:
+    """The trajectory with joint angles for every waypoint (IK warm-started one from the next), slowed where
+    a joint would move faster than ``max_speed`` (rad/s): interpolated waypoints are inserted there (position
+    linear, orientation slerp, gripper linear), the times re-spaced by the same dt. (None, index) at the first
+    waypoint IK cannot reach, or where a joint still jumps more than ``max_jump`` (rad) between inserted
+    waypoints (an IK branch flip)."""
+    dt = float(traj.times[1] - traj.times[0]) if len(traj) > 1 else 0.02
+    limit = max_speed * dt
     q = np.asarray(q_start, float)
-    out = np.zeros((len(T_world_tcp), 7))
-    for i, T in enumerate(T_world_tcp):
+    Ts, qs, grip, stage, phase = [], [], [], [], []
+    prev_T, prev_g = None, None
+    for i in range(len(traj)):
+        T, g = traj.T_world_tcp[i], float(traj.gripper[i])
         q_new = reach.pose(T, q)
-        if q_new is None or (i > 0 and np.abs(q_new - q).max() > max_step):
+        if q_new is None:
             return None, i
-        out[i] = q = q_new
-    return out, -1
+        step = float(np.abs(q_new - q).max()) if i > 0 else 0.0
+        if i > 0 and step > limit:
+            n = int(np.ceil(step / limit))
+            q0, q1 = quat_from_matrix(prev_T[:3, :3]), quat_from_matrix(T[:3, :3])
+            for s in np.arange(1, n + 1) / n:
+                Ti = T if s == 1.0 else pose(matrix_from_quat(slerp(q0, q1, s)), prev_T[:3, 3] + s * (T[:3, 3] -
+                                                                                                 prev_T[:3, 3]))
+                qi = reach.pose(Ti, q)
+                if qi is None:
+                    return None, i
+                if np.abs(qi - q).max() > max_jump:
+                    return None, i
+                Ts.append(Ti)
+                qs.append(qi)
+                grip.append(prev_g + s * (g - prev_g))
+                stage.append(traj.stage[i])
+                phase.append(traj.phase[i])
+                q = qi
+        else:
+            Ts.append(T)
+            qs.append(q_new)
+            grip.append(g)
+            stage.append(traj.stage[i])
+            phase.append(traj.phase[i])
+            q = q_new
+        prev_T, prev_g = T, g
+    n = len(Ts)
+    return Trajectory(times=np.arange(n) * dt, T_world_tcp=np.stack(Ts), gripper=np.asarray(grip),
+                      stage=np.asarray(stage, np.int64), phase=np.asarray(phase, np.int64), q=np.stack(qs)), -1
