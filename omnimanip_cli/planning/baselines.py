@@ -42,7 +42,7 @@ class _Objective:
         v = torch.tensor(np.asarray(x, float), requires_grad=True)
         total = self.loss(v[None, :3], matrix_from_rotvec(v[None, 3:])).total[0]
         (g,) = torch.autograd.grad(total, v)
-        return float(total), g.numpy()
+        return float(total.detach()), g.numpy()
 
 
 def pose_bounds(trajectory: TrajectoryParams, table_z: float) -> Bounds:

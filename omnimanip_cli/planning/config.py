@@ -45,15 +45,17 @@ class OptimizerParams(_Section):
     adam_iterations: int = Field(300, ge=1, description="Adam iterations (cold and warm)")
     lr: float = Field(0.02, gt=0, description="Adam step size (metres and 6D rotation units)")
     stop_gradient: float = Field(1e-5, gt=0, description="Adam stops when the largest step falls below this")
-    stop_gain: float = Field(1e-5, gt=0, description="LM stops a start when its cost falls by less than this "
-                             "fraction in an accepted step")
+    stop_gain: float = Field(5e-3, gt=0, description="LM stops a start when its cost falls by less than this "
+                             "fraction in an accepted step (what is left is L_path's last millimetres)")
     w_constraint: float = Field(1.0, gt=0, description="weight of L_C (terms are squared errors over tolerances)")
     w_collision: float = Field(2000.0, ge=0, description="weight of L_collision (sum of squared depths, m^2)")
     w_translation: float = Field(0.5, ge=0, description="lambda1 of L_path (m^-2)")
     w_rotation: float = Field(0.05, ge=0, description="lambda2 of L_path (per unit of 3 - trace(R0^T R))")
     collision_tolerance: float = Field(0.004, ge=0, description="deepest point inside d_min accepted, m")
-    object_points: int = Field(160, ge=8, description="surface points of the held object in L_collision")
-    gripper_points: int = Field(120, ge=8, description="points on the gripper in L_collision")
+    object_points: int = Field(120, ge=8, description="surface points of the held object in L_collision")
+    gripper_points: int = Field(100, ge=8, description="points on the gripper in L_collision")
+    obstacle_reach: float = Field(0.05, ge=0, description="objects farther than the held object's and the hand's "
+                                  "reach plus this from the goal point are left out of L_collision, m")
 
 
 class BaselineParams(_Section):

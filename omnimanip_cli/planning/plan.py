@@ -91,7 +91,9 @@ class _State:
 
 class Planner:
     def __init__(self, scene: PlanningScene, config: SolveConfig, heat_points: dict[str, list[HeatPoint]],
-                 reach: Reach | None = None, q_start: np.ndarray | None = None, seed: int = 0) -> None:
+                 reach: Reach | None = None, q_start: np.ndarray | None = None, seed: int = 0,
+                 on_problem: Callable[[StageTask, PoseProblem, np.ndarray | None], None] | None = None) -> None:
+        self.on_problem = on_problem  # sees every end-effector pose problem (bench solve)
         self.scene = scene
         self.config = config
         self.heat_points = heat_points
@@ -271,17 +273,27 @@ class Planner:
             raise PlanFailed(stage.index, f"{stage.action}: passive object {passive!r} is not in the perceived scene")
         cfg = self.config
         hand_margin_passive = cfg.passive_margin if held_name is None else cfg.collision_margin
+        hand = hand_points(hand_opening, cfg.optimize.gripper_points)
         obstacles = [Obstacle(o, cfg.passive_margin if o.name == passive else cfg.collision_margin,
                               hand_margin_passive if o.name == passive else cfg.collision_margin)
                      for o in self.scene.others(held_name)]
-        return PoseProblem(c, self.scene.objects[passive].T_world_canon, T_tcp_active, held_points,
-                           hand_points(hand_opening, cfg.optimize.gripper_points), obstacles, self.scene.table,
-                           cfg.collision_margin, state.T, cfg.optimize, cfg.optimize.collision_tolerance)
+        problem = PoseProblem(c, self.scene.objects[passive].T_world_canon, T_tcp_active, held_points, hand,
+                              obstacles, self.scene.table, cfg.collision_margin, state.T, cfg.optimize,
+                              cfg.optimize.collision_tolerance)
+        # what the held object and the hand can touch lies within their reach of the goal point
+        p_act = apply(T_tcp_active, np.asarray(c.active.p, float))
+        pts = np.concatenate([apply(T_tcp_active, held_points), hand]) if len(held_points) else hand
+        reach = float(np.linalg.norm(pts - p_act, axis=1).max()) + cfg.collision_margin + cfg.optimize.obstacle_reach
+        goal = goal_point(problem)
+        problem.obstacles = [ob for ob in obstacles if ob.body.name == passive or _sphere_gap(ob.body, goal) < reach]
+        return problem
 
     def _choose_target(self, stage: StageTask, problem: PoseProblem, warm: np.ndarray | None,
                        path_of: Callable[[np.ndarray], list[np.ndarray]], state: _State) -> PoseSolution:
         """The best solution that meets the constraint and whose path (``path_of``: the poses the stage goes
         through from the current TCP pose to the target and on) IK follows without a joint jump."""
+        if self.on_problem is not None:
+            self.on_problem(stage, problem, warm)
         sols = solve_target(problem, self.config, warm)
         met = [s for s in sols if s.met]
         if not met:
@@ -528,6 +540,13 @@ def _unmet(problem: PoseProblem, s: PoseSolution) -> str:
                      f"{100 * problem.collision_tolerance:.1f} cm)")
     why = "; ".join(parts) or "no pose met the constraint"
     return f"no pose satisfies the constraint within tolerance ({s.optimizer}, {s.iterations} iterations): {why}"
+
+
+def _sphere_gap(body, point: np.ndarray) -> float:
+    """Distance from ``point`` to the body's bounding sphere (0 inside)."""
+    v = body.world_vertices
+    c = (v.min(axis=0) + v.max(axis=0)) / 2
+    return max(0.0, float(np.linalg.norm(point - c) - np.linalg.norm(v - c, axis=1).max()))
 
 
 def _passive_up(problem: PoseProblem) -> np.ndarray:

@@ -27,6 +27,7 @@ from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.artifacts.trajectory import PHASES, read_trajectory, write_trajectory
 from omnimanip_cli.backends import get_backend, register
 from omnimanip_cli.errors import BadInputError, NotBuiltError, StageFailed
+from omnimanip_cli.planning.config import SDFParams
 from omnimanip_cli.planning.grasps import HeatPoint
 from omnimanip_cli.planning.plan import Plan, PlanFailed, Planner, StageTask
 from omnimanip_cli.planning.scene import PlanningScene, Table, scene_object
@@ -47,7 +48,7 @@ def oracle_backend(ctx: StageContext, scene: PlanningScene, heat: dict[str, list
                         "(RUN/sim/) are not wired in; use solve.backend=antipodal")
 
 
-def read_scene(run: RunDir, ctx: StageContext) -> PlanningScene:
+def read_scene(run: RunDir, sdf: SDFParams) -> PlanningScene:
     poses_path = run.stage_dir("canonicalize") / "poses.json"
     poses = read_artifact(poses_path, PosesArtifact)
     inst_path = run.stage_dir("segment") / "instances.json"
@@ -62,7 +63,7 @@ def read_scene(run: RunDir, ctx: StageContext) -> PlanningScene:
             raise BadInputError(run.root / o.file, "the canonical mesh has no faces or non-finite vertices",
                                 field=f"objects.{i}.file")
         objects[name] = scene_object(name, o.instance_id, np.asarray(o.T_world_canon), vertices, faces,
-                                     ctx.config.solve.sdf)
+                                     sdf)
     plane = instances.plane
     return PlanningScene(objects, Table(np.asarray(plane.normal, float), float(plane.offset)))
 
@@ -110,7 +111,7 @@ class SolveStage(Stage):
         cfg = ctx.config.solve
         backend = get_backend("solve", cfg.backend)
         stages = read_stages(ctx.run)
-        scene = read_scene(ctx.run, ctx)
+        scene = read_scene(ctx.run, cfg.sdf)
         heat = read_heat(ctx.run, stages)
         try:
             plan = backend(ctx, scene, heat, stages)
