@@ -12,14 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from omnimanip_cli.artifacts.io import read_ply
 from omnimanip_cli.artifacts.models import (
     ConstraintsArtifact,
-    InstancesArtifact,
     PlanArtifact,
     PlanFailure,
     PointsArtifact,
-    PosesArtifact,
     RRCArtifact,
 )
 from omnimanip_cli.artifacts.rundir import RunDir
@@ -32,6 +29,7 @@ from omnimanip_cli.planning.grasps import HeatPoint
 from omnimanip_cli.planning.plan import Plan, PlanFailed, Planner, StageTask
 from omnimanip_cli.planning.scene import PlanningScene, Table, scene_object
 from omnimanip_cli.stages.base import Stage, StageContext
+from omnimanip_cli.stages.perceived import load_perceived, read_plan
 from omnimanip_cli.viz.recorder import Recorder
 
 
@@ -49,23 +47,15 @@ def oracle_backend(ctx: StageContext, scene: PlanningScene, heat: dict[str, list
 
 
 def read_scene(run: RunDir, sdf: SDFParams) -> PlanningScene:
-    poses_path = run.stage_dir("canonicalize") / "poses.json"
-    poses = read_artifact(poses_path, PosesArtifact)
-    inst_path = run.stage_dir("segment") / "instances.json"
-    instances = read_artifact(inst_path, InstancesArtifact)
-    if instances.plane is None:
-        raise BadInputError(inst_path, "no support plane: solve needs the table", field="plane")
+    """Every posed object (named as the task plan names it, stages/perceived.py) with its SDF, and the table."""
+    perceived = load_perceived(run, read_plan(run), with_observation=False)
     objects = {}
-    for i, o in enumerate(poses.objects):
-        name = o.label or f"instance_{o.instance_id}"
-        vertices, faces = read_ply(run.root / o.file)
-        if len(faces) == 0 or not np.all(np.isfinite(vertices)):
-            raise BadInputError(run.root / o.file, "the canonical mesh has no faces or non-finite vertices",
-                                field=f"objects.{i}.file")
-        objects[name] = scene_object(name, o.instance_id, np.asarray(o.T_world_canon), vertices, faces,
-                                     sdf)
-    plane = instances.plane
-    return PlanningScene(objects, Table(np.asarray(plane.normal, float), float(plane.offset)))
+    for name, o in {**perceived.objects, **perceived.obstacles}.items():
+        if len(o.faces) == 0 or not np.all(np.isfinite(o.vertices)):
+            raise BadInputError(run.stage_dir("canonicalize") / "poses.json",
+                                f"the canonical mesh of {name} has no faces or non-finite vertices", field="objects")
+        objects[name] = scene_object(name, o.instance_id, o.T_world_canon, o.vertices, o.faces, sdf)
+    return PlanningScene(objects, Table(np.asarray(perceived.plane_normal, float), float(perceived.plane_offset)))
 
 
 def read_stages(run: RunDir) -> list[StageTask]:
@@ -135,7 +125,7 @@ class SolveStage(Stage):
             return
         traj = read_trajectory(out / "trajectory.npz")
         rec.points("/solve/trajectory", traj.T_world_tcp[:, :3, 3], radius=0.002)
-        for step in plan.steps:
+        for step in plan.stages:
             rec.frame(f"/solve/stage_{step.stage_index}/target", np.asarray(step.target), length=0.04)
             if step.grasp is not None:
                 rec.frame(f"/solve/stage_{step.stage_index}/grasp", np.asarray(step.grasp.T_world_tcp), length=0.04)

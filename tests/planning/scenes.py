@@ -20,6 +20,8 @@ from omnimanip_cli.artifacts.models import (
     InteractionPoint,
     MotionTerm,
     ObjectPose,
+    PlanObject,
+    PlanStage,
     PointsArtifact,
     PosesArtifact,
     Primitive,
@@ -27,6 +29,7 @@ from omnimanip_cli.artifacts.models import (
     RRCStage,
     StageConstraints,
     SupportPlane,
+    TaskPlanArtifact,
 )
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import write_artifact
@@ -153,6 +156,19 @@ def write_upstream(root: Path, objects: list[Obj], stages: list[StageSpec]) -> R
     write_artifact(run.stage_dir("segment") / "instances.json", InstancesArtifact(
         backend="test", plane=SupportPlane(normal=[0.0, 0.0, 1.0], offset=0.0, inliers=1000), instances=insts))
     write_artifact(run.stage_dir("canonicalize") / "poses.json", PosesArtifact(backend="test", objects=poses))
+    ids = {o.name: i for i, o in enumerate(objects, start=1)}
+    roles: dict[str, set[str]] = {}
+    for s in stages:
+        for who, role in ((s.active, "active"), (s.passive, "passive")):
+            if who in ids:
+                roles.setdefault(who, set()).add(role)
+    plan_objects = [PlanObject(instance_id=ids[n], label=n, role="both" if len(r) > 1 else next(iter(r)))
+                    for n, r in roles.items()]
+    write_artifact(run.stage_dir("segment") / "task_plan.json", TaskPlanArtifact(
+        instruction="test", reasoner="test", objects=plan_objects or [PlanObject(instance_id=1, label=objects[0].name,
+                                                                                 role="passive")],
+        stages=[PlanStage(index=i, action=s.action, active=s.active, passive=s.passive) for i, s in
+                enumerate(stages)], obstacles=[i for n, i in ids.items() if n not in roles]))
     write_artifact(run.stage_dir("primitives") / "points.json", PointsArtifact(points=points))
     cons, rrc = [], []
     for i, s in enumerate(stages):

@@ -3,6 +3,7 @@ exit 1 and plan.json alone, naming the stage and the loss or test that failed; b
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ from omnimanip_cli.artifacts.models import PlanArtifact
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.artifacts.trajectory import PHASES, read_trajectory
-from omnimanip_cli.config import RunConfig
+from omnimanip_cli.config import RunConfig, resolve_config
 from omnimanip_cli.errors import BadInputError
 from omnimanip_cli.geometry.transforms import apply, pose
 from omnimanip_cli.runner import execute_stage
@@ -41,11 +42,17 @@ def _failure(run: RunDir) -> PlanArtifact:
     return plan
 
 
-def test_cup_on_dish_is_grasped_and_lifted(tmp_path: Path) -> None:
-    objs, stages = cup_and_dish()
-    run = write_upstream(tmp_path / "run", objs, stages)
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory: pytest.TempPathFactory) -> RunDir:
+    """pick_cup_on_dish solved once for the tests that only read the result."""
+    run = write_upstream(tmp_path_factory.mktemp("solve") / "run", *cup_and_dish())
     result = _solve(run)
     assert result.outcome == "ran", result.error
+    return run
+
+
+def test_cup_on_dish_is_grasped_and_lifted(solved: RunDir) -> None:
+    run = solved
     plan = read_artifact(run.stage_dir("solve") / "plan.json", PlanArtifact)
     traj = read_trajectory(run.stage_dir("solve") / "trajectory.npz")
     grasp, lift = plan.stages
@@ -86,8 +93,6 @@ def test_a_constraint_no_pose_satisfies_names_the_loss(tmp_path: Path) -> None:
     stages[1].constraint = object_constraint(1, "point_to_point", "cup", [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], "dish",
                                              [0.0, 0.0, -0.05], [0.0, 0.0, 1.0], 0.0, 0.01)
     run = write_upstream(tmp_path / "run", objs, stages)
-    good = write_upstream(tmp_path / "good", *cup_and_dish())
-    assert _solve(good).outcome == "ran"
     result = _solve(run)
     assert result.outcome == "failed" and result.exit_code == 1
     plan = _failure(run)
@@ -104,10 +109,10 @@ def test_an_object_without_antipodal_grasp_fails(tmp_path: Path) -> None:
     assert "antipodal" in _failure(run).failure.reason
 
 
-def test_a_failure_replaces_earlier_outputs(tmp_path: Path) -> None:
+def test_a_failure_replaces_earlier_outputs(solved: RunDir, tmp_path: Path) -> None:
+    shutil.copytree(solved.root, tmp_path / "run")
+    run = RunDir(tmp_path / "run")
     objs, stages = cup_and_dish()
-    run = write_upstream(tmp_path / "run", objs, stages)
-    assert _solve(run).outcome == "ran"
     assert (run.stage_dir("solve") / "trajectory.npz").is_file()
     stages[1].constraint = object_constraint(1, "point_to_point", "cup", [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], "dish",
                                              [0.0, 0.0, -0.05], [0.0, 0.0, 1.0], 0.0, 0.01)
@@ -139,12 +144,31 @@ def test_missing_or_inconsistent_inputs_are_bad_input(tmp_path: Path) -> None:
         SOLVE.run(StageContext(run=run2, config=RunConfig(), out=tmp_path / "out"))
 
 
-def test_heat_points_come_from_points_json(tmp_path: Path) -> None:
+def test_heat_points_come_from_points_json(solved: RunDir) -> None:
     from omnimanip_cli.stages.solve import read_heat, read_stages
 
-    objs, stages = cup_and_dish()
-    run = write_upstream(tmp_path / "run", objs, stages)
-    heat = read_heat(run, read_stages(run))
+    objs, _ = cup_and_dish()
+    heat = read_heat(solved, read_stages(solved))
     (point,) = heat["cup"]
     assert point.weight == 1.0  # the grasp stage's point
     assert np.allclose(point.position, apply(objs[0].T_world_canon, np.array([0.0, 0.0, 0.045])))
+
+
+@pytest.mark.parametrize("optimizer", ["slsqp", "dual_annealing"])
+def test_the_rekep_style_baselines_plan_the_same_stage(tmp_path: Path, optimizer: str) -> None:
+    objs, stages = cup_and_dish()
+    run = write_upstream(tmp_path / "run", objs, stages)
+    config = resolve_config(None, [f"solve.optimizer={optimizer}", "solve.baseline.annealing_maxiter=5",
+                                   "solve.baseline.annealing_maxfun=200"])
+    assert _solve(run, config).outcome == "ran"
+    lift = read_artifact(run.stage_dir("solve") / "plan.json", PlanArtifact).stages[1]
+    assert lift.optimizer == optimizer and lift.violation.distance_cm < 2.0
+
+
+def test_the_plan_is_logged(solved: RunDir, tmp_path: Path) -> None:
+    from omnimanip_cli.viz.recorder import Recorder
+
+    rec = Recorder(tmp_path / "rec.rrd")
+    SOLVE.log(solved, rec)
+    rec.close()
+    assert (tmp_path / "rec.rrd").stat().st_size > 0
