@@ -294,20 +294,26 @@ class Planner:
         through from the current TCP pose to the target and on) IK follows without a joint jump."""
         if self.on_problem is not None:
             self.on_problem(stage, problem, warm)
-        sols = solve_target(problem, self.config, warm)
-        met = [s for s in sols if s.met]
-        if not met:
-            raise PlanFailed(stage.index, f"{stage.action}: {_unmet(problem, sols[0])}")
         tried: list[np.ndarray] = []
-        for s in [*met, *self._turned_about_passive(problem, met[0])]:
-            if any(np.abs(s.T_world_tcp - t).max() < 1e-3 for t in tried):
-                continue  # starts that converged to the same pose
-            tried.append(s.T_world_tcp)
-            if self.reach.path(path_of(s.T_world_tcp), state.q, T_from=state.T, steps=6) is not None:
-                return s
+        best: PoseSolution | None = None
+        for start in ([warm, None] if warm is not None else [None]):  # rrc's outcome first, then a cold solve
+            sols = solve_target(problem, self.config, start)
+            met = [s for s in sols if s.met]
+            best = best or (met[0] if met else None)
+            if not met:
+                if start is None and best is None:
+                    raise PlanFailed(stage.index, f"{stage.action}: {_unmet(problem, sols[0])}")
+                continue
+            for s in [*met, *self._turned_about_passive(problem, met[0])]:
+                if any(np.abs(s.T_world_tcp - t).max() < 1e-3 for t in tried):
+                    continue  # starts that converged to the same pose
+                tried.append(s.T_world_tcp)
+                if self.reach.path(path_of(s.T_world_tcp), state.q, T_from=state.T, steps=6) is not None:
+                    return s
+        assert best is not None
         raise PlanFailed(stage.index, f"{stage.action}: unreachable target: IK follows the path to none of the "
                          f"{len(tried)} distinct poses that meet the constraint (best at "
-                         f"{np.round(met[0].T_world_tcp[:3, 3], 3).tolist()})")
+                         f"{np.round(best.T_world_tcp[:3, 3], 3).tolist()})")
 
     def _turned_about_passive(self, problem: PoseProblem, sol: PoseSolution, count: int = 12) -> list[PoseSolution]:
         """``sol`` turned about the passive direction's line through the goal point: the distance and angle
