@@ -145,6 +145,12 @@ def bench_solve(runs: list[Path], config: RunConfig, optimizers: tuple[str, ...]
     try:
         for path in runs:
             run = RunDir(path)
+            rrc = run.read_manifest().stages.get("rrc")
+            if rrc is None or rrc.status != "done":
+                why = "rrc has not run" if rrc is None else f"rrc {rrc.status}: {(rrc.error or '')[:120]}"
+                runs_out.append({"run": str(path), "skipped": why})
+                progress(f"{path.name}: skipped ({why})")
+                continue
             problems, outcome = collect_problems(run, config)
             runs_out.append({"run": str(path), "problems": len(problems), "planning": outcome,
                              "segment_to_solve_s": pipeline_seconds(run)})
@@ -169,7 +175,7 @@ def bench_solve(runs: list[Path], config: RunConfig, optimizers: tuple[str, ...]
         torch.set_num_threads(threads)
     return {"runs": runs_out, "summary": summarize(records, optimizers), "collision": _collision_summary(collision),
             "segment_to_solve_s": _stats([r["segment_to_solve_s"] for r in runs_out
-                                          if r["segment_to_solve_s"] is not None]),
+                                          if r.get("segment_to_solve_s") is not None]),
             "records": [dataclasses.asdict(r) for r in records]}
 
 
