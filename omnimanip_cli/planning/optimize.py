@@ -95,7 +95,7 @@ def optimize_adam(loss: TorchLoss, starts: list[np.ndarray], iterations: int, lr
 def optimize_lm(loss: TorchLoss, starts: list[np.ndarray], iterations: int, tolerance: float = 5e-3,
                 damping: float = 1e-3, prune: tuple[int, int] | None = (6, 4)) -> tuple[list[PoseSolution], int]:
     """Batched Levenberg-Marquardt from every start; a start stops when its cost stops falling (an accepted
-    step gains less than ``tolerance`` of it, three steps in a row are rejected, or steps fall below 10 um).
+    step gains less than ``tolerance`` of it, or a rejected step was below 10 um / 10 urad).
     ``prune`` (after, keep): after that many iterations only the ``keep`` lowest-cost starts go on (the others
     are reported as they are). Returns the solutions (best first) and the iterations run."""
     t0 = time.perf_counter()
@@ -105,7 +105,6 @@ def optimize_lm(loss: TorchLoss, starts: list[np.ndarray], iterations: int, tole
     B = t.shape[0]
     lam = torch.full((B,), damping, dtype=torch.float64)
     active = torch.ones(B, dtype=torch.bool)
-    rejected = torch.zeros(B, dtype=torch.int64)  # consecutive rejected steps
     res = residuals(loss, t, R)
     cost = (res.r * res.r).sum(-1)
     eye = torch.eye(6, dtype=torch.float64)
@@ -129,8 +128,7 @@ def optimize_lm(loss: TorchLoss, starts: list[np.ndarray], iterations: int, tole
         res = Residuals_select(better, res_new, res)
         lam = torch.where(better, lam / 3.0, lam * 4.0).clamp(1e-9, 1e9)
         tiny = step.abs().amax(-1) < 1e-5
-        rejected = torch.where(better, torch.zeros_like(rejected), rejected + 1)
-        converged = (better & (gain < tolerance)) | (~better & tiny) | (rejected >= 3) | (lam >= 1e6)
+        converged = (better & (gain < tolerance)) | (~better & tiny) | (lam >= 1e6)
         cost = torch.where(better, cost_new, cost)
         active = active & ~converged
         if prune is not None and it == prune[0] and int(active.sum()) > prune[1]:
