@@ -54,7 +54,7 @@ class FailingToyStage(ToyStage):
 
 
 def install(monkeypatch=None) -> None:
-    """Replace the first four stages by toys (primitives fails) (with a pytest monkeypatch, or for good in a subprocess)."""
+    """Replace the first four stages by toys, primitives failing (with a pytest monkeypatch, or in a subprocess)."""
     import importlib
 
     toys = {
