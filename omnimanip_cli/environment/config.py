@@ -30,6 +30,8 @@ class TrackingConfig(_Section):
                             "(an even random subset after the voxel grid): ICP's cost stays bounded for a large object")
     min_fitness: float = Field(0.3, ge=0, le=1, description="share of cropped points within the finest "
                                "correspondence distance below which the object is lost (recovery search)")
+    min_visible: float = Field(0.4, ge=0, le=1, description="a resting object fitted with fewer inliers than "
+                               "this share of its first fit's is hidden: not seen")
     recover_radius: float = Field(0.12, ge=0, description="a lost object (not one in the hand) is searched for "
                                   "this far around its last pose, m (0: no search)")
     recover_clusters: int = Field(3, ge=1, description="the best places found there each seed one fit")
@@ -92,7 +94,8 @@ class ExecuteConfig(_Section):
     settle_seconds: float = Field(0.5, ge=0, description="wait after the last waypoint before judging")
     resolve_translation: float = Field(0.015, gt=0, description="a tracked pose this far from the one the plan "
                                        "assumed, in two updates in a row, re-targets the remaining waypoints, m")
-    resolve_rotation_deg: float = Field(8.0, gt=0, description="the same for rotation, degrees")
+    resolve_rotation_deg: float = Field(15.0, gt=0, description="the same for rotation, degrees (the yaw of a "
+                                        "partly hidden object jitters by about 10)")
     correction_speed: float = Field(0.15, gt=0, description="a re-target is blended in at this speed, m/s")
     in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked farther than this from its "
                                      "grasp is a tracking error, not a slip (a slip that far drops it), m")

@@ -54,6 +54,7 @@ StageListener = Callable[[int], None]  # told when a stage starts (evaluation de
 OBJECT_ACTIONS = ("lift", "place", "fit", "insert", "pour", "hammer")  # actions with a held, active object
 FREEZE_PHASES = frozenset(PHASES.index(p) for p in ("close", "lift", "motion", "release", "retreat", "hold"))
 CLOSING_IN = frozenset(PHASES.index(p) for p in ("grasp", "close"))
+CLOSED_COMMAND = 1e-3  # a gripper command this low is a finished close
 
 
 class StageCheckFailed(Exception):
@@ -260,11 +261,15 @@ class Executor:
         grip = float(traj.gripper[i])
         # the first waypoint (of the episode, or after a re-plan) is reached by a smooth bridging move
         dt_plan = 0.0 if self._bridge or i == 0 else float(traj.times[i] - traj.times[i - 1])
-        self._move(self._raw_last, raw, dt_plan, smooth=self._bridge)
+        gripper_changes = abs(grip - self._command_grip) > 1e-3
+        dist, angle = pose_change(self._raw_last, raw)
+        if not gripper_changes or dist > 1e-6 or angle > 1e-6:
+            self._move(self._raw_last, raw, dt_plan, smooth=self._bridge)
+            dt_plan = 0.0
         self._bridge = False
         self._raw_last = raw.copy()
-        if abs(grip - self._command_grip) > 1e-3:
-            self._gripper_to(grip)
+        if gripper_changes:  # at the waypoint: a planner's ramp is followed, a step is ramped here
+            self._gripper_to(grip, dt_plan)
 
     def _move(self, raw_from: np.ndarray, raw_to: np.ndarray, duration: float, smooth: bool) -> None:
         cfg = self.config
@@ -280,24 +285,28 @@ class Executor:
             self._command(self._corrected(interpolate(raw_from, raw_to, s)), self._command_grip)
             self._advance(duration / n)
 
-    def _gripper_to(self, target: float) -> None:
+    def _gripper_to(self, target: float, at_least: float = 0.0) -> None:
+        """Ramp the gripper command to ``target`` (never faster than a full stroke per ``gripper_seconds``);
+        once a close is complete, wait ``gripper_hold`` and check what the fingers hold."""
         cfg = self.config
         start = self._command_grip
-        seconds = max(cfg.control_dt, abs(target - start) * cfg.gripper_seconds)
+        seconds = max(cfg.control_dt, at_least, abs(target - start) * cfg.gripper_seconds)
         n = max(1, int(np.ceil(seconds / cfg.control_dt - 1e-9)))
         for k in range(1, n + 1):
             self._command(self._corrected(self._raw_last), start + (target - start) * k / n)
             self._advance(seconds / n)
-        self._hold(cfg.gripper_hold)
-        self._after_gripper(start, target)
+        closed = target <= CLOSED_COMMAND < start
+        if closed:
+            self._hold(cfg.gripper_hold)
+        self._after_gripper(closed, opening=target > start)
 
-    def _after_gripper(self, start: float, target: float) -> None:
+    def _after_gripper(self, closed: bool, opening: bool) -> None:
         step = self._step_of(self._stage)
-        opening = float(self.env.gripper_state())
-        closing = target < start
-        if closing and step.action == "grasp" and self._held is None:
-            if opening <= self.config.empty_opening:
-                raise StageCheckFailed(f"the gripper closed on nothing (opening {opening:.3f} <= "
+        sensed = float(self.env.gripper_state())
+        if closed and step.action == "grasp" and self._held is None:
+            opening_now = sensed
+            if opening_now <= self.config.empty_opening:
+                raise StageCheckFailed(f"the gripper closed on nothing (opening {opening_now:.3f} <= "
                                        f"{self.config.empty_opening})")
             self._held = step.grasp.object if step.grasp is not None else step.held_object
             if self._held is not None:
@@ -306,8 +315,8 @@ class Executor:
                 P = np.asarray(step.T_tcp_object, float)
                 self._in_hand = self._in_hand_reference = self._in_hand_applied = P.copy()
                 self._in_hand_grasp = P.copy()
-            self.log.note(self.env.time, f"stage {self._stage}: holding {self._held} (opening {opening:.3f})")
-        elif not closing and self._held is not None and target > self.config.empty_opening:
+            self.log.note(self.env.time, f"stage {self._stage}: holding {self._held} (opening {opening_now:.3f})")
+        elif opening and self._held is not None and self._command_grip > self.config.empty_opening:
             self.log.note(self.env.time, f"stage {self._stage}: released {self._held}")
             self._released.add(self._held)
             if self._held in self._estimate:  # what lies where it was let go is the new reference

@@ -17,6 +17,8 @@ An object resting on the support plane (every object not in ``held``) is tracked
 height and tilt stay as predicted, only its position along the plane and its turn about the plane's
 normal follow the data. That removes what a partial view leaves unconstrained (a cup's vertical
 walls say nothing of its height once the hand hides its rim). A held object is tracked in 6D.
+A resting object whose fit has fewer than ``min_visible`` times the inliers of its first fit is mostly
+hidden (by the arm reaching over it): it is reported unseen rather than slid along what is left of it.
 A body of revolution (symmetry ``rotational``) keeps its predicted rotation about its own axis: ICP
 cannot observe it, and a drifting yaw would turn every target defined relative to the object.
 
@@ -168,6 +170,7 @@ class PoseTracker:
         self.object_updates = 0
         self.seconds = 0.0
         self._offset: dict[str, np.ndarray] = {}  # fitted frame = reported frame @ offset, from the first fit
+        self._anchor_points: dict[str, float] = {}  # inlier points of the first fit (the object unoccluded)
         self._targets = {}
         for name, m in models.items():
             pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(m.points))
@@ -205,6 +208,7 @@ class PoseTracker:
             fit = self._track_one(name, points, priors, planar)
             if fit.seen and name not in self._offset:
                 self._offset[name] = invert(reported[name]) @ fit.pose  # anchor: no motion yet
+                self._anchor_points[name] = fit.points * fit.fitness
             priors[name] = fit.pose
             fit.pose = self._from_fit(name, fit.pose)
             results[name] = fit
@@ -355,6 +359,9 @@ class PoseTracker:
                 T, used, fitness, rmse = found
                 recovered = True
         seen = used >= cfg.min_points and fitness >= cfg.min_fitness
+        anchored = self._anchor_points.get(name)
+        if planar and anchored is not None and fitness * used < cfg.min_visible * anchored:
+            seen = False  # mostly hidden (by the arm, the hand): what is left of it does not pin it down
         if not seen:
             return TrackResult(name, prior.copy(), False, used, fitness, rmse)
         if self.models[name].symmetry == "rotational":
