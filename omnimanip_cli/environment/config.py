@@ -92,10 +92,13 @@ class ExecuteConfig(_Section):
                                  "nothing (0..1 of the stroke)")
     retreat: float = Field(0.10, ge=0, description="before re-perceiving, open and rise this far, m")
     settle_seconds: float = Field(0.5, ge=0, description="wait after the last waypoint before judging")
-    resolve_translation: float = Field(0.015, gt=0, description="a tracked pose this far from the one the plan "
+    resolve_translation: float = Field(0.02, gt=0, description="a tracked pose this far from the one the plan "
                                        "assumed, in two updates in a row, re-targets the remaining waypoints, m")
     resolve_rotation_deg: float = Field(15.0, gt=0, description="the same for rotation, degrees (the yaw of a "
                                         "partly hidden object jitters by about 10)")
+    retarget_visibility: float = Field(0.7, ge=0, le=1, description="only a passive object seen with at least "
+                                       "this share of its first fit's inliers re-targets (a partly hidden one "
+                                       "slides along what is left of it)")
     correction_speed: float = Field(0.15, gt=0, description="a re-target is blended in at this speed, m/s")
     in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked farther than this from its "
                                      "grasp is a tracking error, not a slip (a slip that far drops it), m")

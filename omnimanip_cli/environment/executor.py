@@ -52,7 +52,10 @@ TruthFn = Callable[[], dict[str, np.ndarray]]  # simulation only: label -> true 
 StageListener = Callable[[int], None]  # told when a stage starts (evaluation devices)
 
 OBJECT_ACTIONS = ("lift", "place", "fit", "insert", "pour", "hammer")  # actions with a held, active object
-FREEZE_PHASES = frozenset(PHASES.index(p) for p in ("close", "lift", "motion", "release", "retreat", "hold"))
+# Phases in contact (or after it): the stage's corrections stay as they are from there on. A grasp's close is
+# one; a press stage closes its fingers before it sets out, which is not.
+FREEZE_PHASES = frozenset(PHASES.index(p) for p in ("lift", "motion", "release", "retreat", "hold"))
+CLOSE = PHASES.index("close")
 CLOSING_IN = frozenset(PHASES.index(p) for p in ("grasp", "close"))
 CLOSED_COMMAND = 1e-3  # a gripper command this low is a finished close
 
@@ -157,6 +160,7 @@ class Executor:
         self._next_track = self.env.time
         self._frozen = False
         self._pending: dict[str, np.ndarray] = {}  # a move seen once, waiting for confirmation
+        self._well_seen: dict[str, bool] = {}  # last update saw it about as well as the first: it may re-target
 
     def _step_of(self, stage: int) -> PlanStep:
         return self.plan.steps[stage]
@@ -249,7 +253,7 @@ class Executor:
         for i in self.plan.trajectory.indices(stage):
             phase = int(self.plan.trajectory.phase[i])
             self._phase = phase
-            if phase in FREEZE_PHASES:
+            if phase in FREEZE_PHASES or (phase == CLOSE and step.action == "grasp"):
                 self._frozen = True
             self._goto(int(i))
         if step.action == "grasp" and self._held is None:
@@ -398,6 +402,7 @@ class Executor:
                 self._update_in_hand(r.pose if r.seen else None, T_tcp)
             elif r.seen:
                 self._estimate[name] = self._filtered(self._estimate[name], r.pose)
+                self._well_seen[name] = r.visible is None or r.visible >= self.config.retarget_visibility
             if self._tracker is not None:
                 self._tracker.set_pose(name, self._estimate[name])
         self._retarget(record)
@@ -485,7 +490,7 @@ class Executor:
         stage = self._stage
         passive = self.plan.passive[stage] if stage < len(self.plan.passive) else None
         if passive is not None and passive != self._held and passive in self._estimate \
-                and passive not in self._untracked():
+                and passive not in self._untracked() and self._well_seen.get(passive, False):
             moved = self._confirmed(passive, self._estimate[passive], self._reference[passive])
             if moved is not None:
                 self._reference[passive] = moved

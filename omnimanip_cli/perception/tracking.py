@@ -93,6 +93,7 @@ class TrackResult:
     fitness: float  # share of them within the finest correspondence distance
     rmse: float
     recovered: bool = False
+    visible: float | None = None  # inliers against the first fit's (1: as well seen as then), when anchored
 
 
 def observed_cloud(frames: list[CameraFrame], max_width: int) -> np.ndarray:
@@ -360,10 +361,11 @@ class PoseTracker:
                 recovered = True
         seen = used >= cfg.min_points and fitness >= cfg.min_fitness
         anchored = self._anchor_points.get(name)
-        if planar and anchored is not None and fitness * used < cfg.min_visible * anchored:
+        visible = fitness * used / anchored if anchored else None
+        if planar and visible is not None and visible < cfg.min_visible:
             seen = False  # mostly hidden (by the arm, the hand): what is left of it does not pin it down
         if not seen:
-            return TrackResult(name, prior.copy(), False, used, fitness, rmse)
+            return TrackResult(name, prior.copy(), False, used, fitness, rmse, visible=visible)
         if self.models[name].symmetry == "rotational":
             T = _keep_axis_rotation(T, prior)
-        return TrackResult(name, T, True, used, fitness, rmse, recovered)
+        return TrackResult(name, T, True, used, fitness, rmse, recovered, visible)
