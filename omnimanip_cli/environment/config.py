@@ -94,8 +94,11 @@ class ExecuteConfig(_Section):
     settle_seconds: float = Field(0.5, ge=0, description="wait after the last waypoint before judging")
     resolve_translation: float = Field(0.02, gt=0, description="a tracked pose this far from the one the plan "
                                        "assumed, in two updates in a row, re-targets the remaining waypoints, m")
-    resolve_rotation_deg: float = Field(15.0, gt=0, description="the same for rotation, degrees (the yaw of a "
-                                        "partly hidden object jitters by about 10)")
+    resolve_rotation_deg: float = Field(15.0, gt=0, description="the same for rotation, degrees (with "
+                                        "retarget_rotation)")
+    retarget_rotation: bool = Field(False, description="re-target on tracked rotations too; off: positions only "
+                                    "(under realsense noise a small object's tracked yaw was off by 20-50 degrees: "
+                                    "fit_lid, seed 10001)")
     retarget_visibility: float = Field(0.7, ge=0, le=1, description="only a passive object seen with at least "
                                        "this share of its first fit's inliers re-targets (a partly hidden one "
                                        "slides along what is left of it)")

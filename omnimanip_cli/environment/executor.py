@@ -468,18 +468,27 @@ class Executor:
         true = world0 @ T_true[:3, :3].T + T_true[:3, 3]
         return float(np.mean(np.linalg.norm(tracked - true, axis=1)) * 1000.0)
 
-    def _moved(self, Ta: np.ndarray, Tb: np.ndarray) -> bool:
+    def _moved(self, Ta: np.ndarray, Tb: np.ndarray, rotation: bool = True) -> bool:
         d, a = pose_change(Ta, Tb)
-        return d > self.config.resolve_translation or a > self.config.resolve_rotation_deg
+        return d > self.config.resolve_translation or (rotation and a > self.config.resolve_rotation_deg)
+
+    def _retarget_pose(self, moved: np.ndarray, reference: np.ndarray) -> np.ndarray:
+        """The new reference: the tracked pose, or only its position (``retarget_rotation`` false)."""
+        if self.config.retarget_rotation:
+            return moved
+        out = reference.copy()
+        out[:3, 3] = moved[:3, 3]
+        return out
 
     def _confirmed(self, key: str, T_now: np.ndarray, T_reference: np.ndarray) -> np.ndarray | None:
         """A pose that moved past the thresholds in two updates in a row that agree with each other (noise
         or a wrong match rarely does twice alike; a push does): the mean of the two, else None."""
-        if not self._moved(T_now, T_reference):
+        rotation = self.config.retarget_rotation
+        if not self._moved(T_now, T_reference, rotation):
             self._pending.pop(key, None)
             return None
         previous = self._pending.pop(key, None)
-        if previous is None or self._moved(T_now, previous):
+        if previous is None or self._moved(T_now, previous, rotation):
             self._pending[key] = T_now.copy()
             return None
         return interpolate(previous, T_now, 0.5)
@@ -493,15 +502,15 @@ class Executor:
                 and passive not in self._untracked() and self._well_seen.get(passive, False):
             moved = self._confirmed(passive, self._estimate[passive], self._reference[passive])
             if moved is not None:
-                self._reference[passive] = moved
-                self._correction[passive] = moved @ invert(self._planned[passive])
+                self._reference[passive] = self._retarget_pose(moved, self._reference[passive])
+                self._correction[passive] = self._reference[passive] @ invert(self._planned[passive])
                 self._count_resolve(record, f"{passive} moved: stage {stage} re-targeted")
         step = self._step_of(stage)
         if step.action in OBJECT_ACTIONS and self._held is not None and self._in_hand is not None \
                 and self._in_hand_reference is not None:
             moved = self._confirmed("in hand", self._in_hand, self._in_hand_reference)
             if moved is not None:
-                self._in_hand_reference = moved
+                self._in_hand_reference = self._retarget_pose(moved, self._in_hand_reference)
                 self._count_resolve(record, f"{self._held} moved in the hand: stage {stage} re-targeted")
 
     def _count_resolve(self, record: _StageRecord, text: str) -> None:
@@ -583,13 +592,19 @@ class Executor:
         self._advance_plain(cfg.gripper_hold)
 
     def _move_free(self, T_from: np.ndarray, T_to: np.ndarray) -> None:
+        """A recovery move along a straight line; poses on it that the arm cannot reach are passed over (the
+        arm keeps heading for the last reachable one), only an unreachable end fails."""
         cfg = self.config
         dist, angle = pose_change(T_from, T_to)
         duration = max(1.5 * dist / cfg.max_speed, 1.5 * np.radians(angle) / cfg.max_turn_speed, cfg.control_dt)
         n = max(1, int(np.ceil(duration / cfg.control_dt)))
         for k in range(1, n + 1):
             s = k / n
-            self._command(interpolate(T_from, T_to, 3 * s**2 - 2 * s**3), self._command_grip)
+            try:
+                self._command(interpolate(T_from, T_to, 3 * s**2 - 2 * s**3), self._command_grip)
+            except EnvironmentError_:
+                if k == n:
+                    raise
             self._advance_plain(duration / n)
 
     def _advance_plain(self, seconds: float) -> None:
