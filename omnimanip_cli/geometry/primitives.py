@@ -26,6 +26,7 @@ from omnimanip_cli.geometry.errors import DegenerateGeometryError
 SAMPLES = 5000
 ELONGATED = 2.2  # long / short footprint side from which an object is a stick with two ends
 ENDS_ALIKE = 1.3  # thickness ratio below which the two ends of a stick cannot be told apart
+ENDS_AREA_ALIKE = 1.6  # ... and surface-area ratio (the samples near each end) below which neither can
 TOP_BAND = 0.008  # m: the top surface of an object is this thick
 MIN_PROTRUSION_AREA = 2.0e-4  # m^2 seen from above (2 cm^2)
 DEBUG = False  # print each part found (development aid)
@@ -133,13 +134,24 @@ def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
     ends = []
     for sign in (1.0, -1.0):
         band, tip = _band_centroid(s, axis, width, sign)
-        thickness = max(float(np.ptp(band @ other)), float(np.ptp(band[:, 2])))
-        ends.append((sign, band, tip, thickness))
-    (s1, b1, t1, th1), (s2, b2, t2, th2) = ends
-    ratio = max(th1, th2) / max(min(th1, th2), 1e-4)
-    if ratio >= ENDS_ALIKE:
-        thin, thick = (ends[0], ends[1]) if th1 < th2 else (ends[1], ends[0])
-        why = f"stick {100 * length:.1f} cm long; its ends are {100 * thin[3]:.1f} and {100 * thick[3]:.1f} cm thick"
+        # robust spreads (a few stray samples of a noisy reconstruction must not make an end thick)
+        spread = [float(np.subtract(*np.percentile(v, [90, 10]))) for v in (band @ other, band[:, 2])]
+        height = float(np.percentile(band[:, 2], 95) - s[:, 2].min())  # above the table: a lying stick's head
+        ends.append((sign, band, tip, max(spread), height))
+    (s1, b1, t1, th1, h1), (s2, b2, t2, th2, h2) = ends
+    # three cues, most robust first: how high each end stands off the table, how thick its cross-section is,
+    # how much surface it has (area sampling); a reconstruction may smear a thin stem sideways, not upwards
+    cues = [("high", h1, h2, ENDS_ALIKE), ("thick", th1, th2, ENDS_ALIKE),
+            ("surface", float(len(b1)), float(len(b2)), ENDS_AREA_ALIKE)]
+    decided = next(((name, a, b) for name, a, b, limit in cues if max(a, b) / max(min(a, b), 1e-4) >= limit),
+                   None)
+    if decided is not None:
+        name, a, b = decided
+        thin, thick = (ends[0], ends[1]) if a < b else (ends[1], ends[0])
+        unit = "cm" if name != "surface" else "samples"
+        scale = 100.0 if name != "surface" else 1.0
+        why = (f"stick {100 * length:.1f} cm long; its ends are {scale * min(a, b):.1f} and {scale * max(a, b):.1f} "
+               f"{unit} {name}")
         parts.long_axis = thick[0] * axis
         parts.candidates.append(PointCandidate("tip", "tip_thin", thin[2], f"{why}: the thinner end",
                                                frozenset({"thin_end", "stick_end"}), -parts.long_axis))
@@ -152,7 +164,7 @@ def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
                                                frozenset({"head", "striking_face"}), np.array([0.0, 0.0, -1.0])))
         # the thin part's grasp point: a quarter of the way from where the thick end begins to the thin tip
         t = s @ parts.long_axis
-        thick_start = float(t.max()) - _thick_extent(s, parts.long_axis, thin[3])
+        thick_start = float(t.max()) - _thick_extent(s, parts.long_axis, max(thin[3], 0.004))
         grip_t = thick_start - 0.25 * (thick_start - float(t.min()))
         near = s[np.abs(t - grip_t) < 0.01]
         grip = near.mean(axis=0) if len(near) else 0.5 * (thin[2] + thick[2])
@@ -161,7 +173,7 @@ def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
                                                "its length from the thick end", frozenset({"handle", "stick"})))
     else:
         why = (f"stick {100 * length:.1f} cm long; its ends look alike ({100 * th1:.1f} and {100 * th2:.1f} cm "
-               "thick)")
+               f"thick, {100 * h1:.1f} and {100 * h2:.1f} cm high)")
         parts.long_axis = axis
         for name, tip in (("tip_a", t1), ("tip_b", t2)):
             parts.candidates.append(PointCandidate("tip", name, tip, why, frozenset({"stick_end", "ends_alike"}),
