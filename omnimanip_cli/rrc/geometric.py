@@ -238,7 +238,8 @@ class GeometricChecker:
         if out.T_end is not None:
             from omnimanip_cli.rrc.outcome import motion_end
 
-            reachable = [T for T in reachable if self._reachable(motion_end(c, T))]  # type: ignore[arg-type]
+            holding = s.held is not None and s.held.object == c.passive.object
+            reachable = [T for T in reachable if self._reachable(motion_end(c, T, holding))]  # type: ignore[arg-type]
         measured["reachable_options"] = float(len(reachable))
         if not reachable:
             return Check("failure", f"no TCP pose realising it is reachable ({len(out.tcp_options)} tried)", measured,
@@ -251,7 +252,7 @@ class GeometricChecker:
             if c.motion is not None:
                 from omnimanip_cli.rrc.outcome import motion_end
 
-                out.T_end = motion_end(c, T_tcp)
+                out.T_end = motion_end(c, T_tcp, s.held is not None and s.held.object == c.passive.object)
         # penetration
         opening = self._opening(c, s.passive) if s.action in OPENING_ACTIONS else None
         # pressing actions push into the target by design; perceived meshes are a few millimetres off too

@@ -40,7 +40,9 @@ def _free_axis_options(T: np.ndarray, point: np.ndarray, axis: np.ndarray, n: in
     return [rotate_about_line(T, point, axis, a) for a in angles[:n]]
 
 
-def motion_end(c: Constraint, T_tcp: np.ndarray) -> np.ndarray | None:
+def motion_end(c: Constraint, T_tcp: np.ndarray, holding: bool = True) -> np.ndarray | None:
+    """The TCP at the end of the constraint's motion; a hand that holds the part turns with it, one that
+    pushes it keeps its orientation and only follows the arc."""
     m = c.motion
     if m is None:
         return None
@@ -48,7 +50,10 @@ def motion_end(c: Constraint, T_tcp: np.ndarray) -> np.ndarray | None:
         out = np.asarray(T_tcp, float).copy()
         out[:3, 3] += m.travel * np.asarray(m.axis, float)
         return out
-    return rotate_about_line(T_tcp, np.asarray(m.origin, float), np.asarray(m.axis, float), np.radians(m.travel))
+    out = rotate_about_line(T_tcp, np.asarray(m.origin, float), np.asarray(m.axis, float), np.radians(m.travel))
+    if not holding:
+        out[:3, :3] = np.asarray(T_tcp, float)[:3, :3]
+    return out
 
 
 def candidate_outcome(c: Constraint, passive: PerceivedObject, active: PerceivedObject | None,
@@ -66,7 +71,7 @@ def candidate_outcome(c: Constraint, passive: PerceivedObject, active: Perceived
                        for a in np.linspace(0.0, np.pi, 4, endpoint=False)]
         else:
             options = [T]
-        return Outcome(T, options, motion_end(c, T), held=False)
+        return Outcome(T, options, motion_end(c, T, holding=R is not None), held=False)
     if active is None or held is None or held.object != active.label:
         raise ValueError(f"constraint {c.id}: the active object {c.active.object!r} is not held (no grasp stage "
                          "before it)")

@@ -7,7 +7,8 @@
 # directions: per action and role, direction selectors scored in order (score 1.0, 0.8, 0.6, ...): "up", "down"
 #   (canonical +z / -z), "towards:<candidate name or tag>" (the horizontal axis pointing at it), "stick"
 #   (a stick's long axis from its thin end to its thick end), "front" (the normal of a side that carries a
-#   handle), "hinge" (a hinge line's axis). Unlisted axes score 0.1.
+#   handle), "hinge" (a hinge line's axis), "outward" (out of a plate's outer face). Unlisted axes score 0.1.
+#   A gripper's contact stands off its point along the best passive direction (the surface normal there).
 # constraints: per action the ordered templates of K_i. distance: [target m, tolerance m], along: distance |
 #   passive_direction (negative targets put the active point inside the passive object); angle: [deg, tol].
 #   needs: front | hinge keeps a template for objects whose geometry shows that direction. active_direction:
@@ -73,7 +74,7 @@ directions:
   pour: {active: [up, "towards:spout_tip"], passive: [up]}
   hammer: {active: [up], passive: [up]}
   press: {passive: [up]}
-  push: {passive: [front, hinge, up]}
+  push: {passive: [outward, front, up]}
   pull: {passive: [front]}
   rotate: {passive: [up, hinge]}
 

@@ -4,7 +4,7 @@ principal_axes: the six signed canonical axes, the primary (up) first; uniform: 
 the sphere (a Fibonacci lattice), the paper's Table 3 ablation. Part directions (a handle side's normal, a
 hinge line) join both. Facts are what the geometry says a direction points along: "up", "down",
 "towards:<candidate>" (and its tags), "from:<candidate>" (from it through the centre: the way up when that
-candidate is the lower end), "stick", "front", "back", "hinge".
+candidate is the lower end), "stick", "front", "back", "hinge", "outward" (out of a plate's outer face).
 """
 
 from __future__ import annotations
@@ -47,6 +47,9 @@ def _named_facts(parts: ObjectParts) -> list[tuple[str, np.ndarray]]:
         out += [("front", parts.front), ("back", -parts.front)]
     if parts.hinge is not None:
         out.append(("hinge", parts.hinge.axis))
+        panel = parts.get("panel_push")
+        if panel is not None and panel.normal is not None:
+            out.append(("outward", panel.normal))
     return out
 
 
@@ -80,6 +83,9 @@ def direction_candidates(parts: ObjectParts, sampling: str, n_uniform: int) -> l
                 DirectionCandidate("back", -parts.front, "part")]
     if parts.hinge is not None:
         out.append(DirectionCandidate("hinge", parts.hinge.axis.copy(), "part"))
+        panel = parts.get("panel_push")
+        if panel is not None and panel.normal is not None:
+            out.append(DirectionCandidate("outward", panel.normal.copy(), "part"))  # out of the plate's outer face
     for d in out:
         d.facts = facts_of(d.v, parts)
         if d.source == "part" and d.key not in d.facts:

@@ -145,12 +145,9 @@ def propose_constraints_by_rules(request: ProposeConstraintsRequest, aff: Afford
         if t["kind"] not in request.kinds:
             continue
         needs = t.get("needs")
-        if needs:
-            p_dir_refs = [r for r in request.passive_directions if needs in r.name.split(",")][:1]
-            if not p_dir_refs:
-                continue  # e.g. a hinge arc for an object with no hinge found
-        else:
-            p_dir_refs = _best(request.passive_directions, 1)
+        if needs and not any(needs in r.name.split(",") for r in request.passive_directions):
+            continue  # e.g. a hinge arc for an object with no hinge found
+        p_dir_refs = _best(request.passive_directions, 1)
         d, d_tol = t.get("distance", [None, 0.02])
         angle, a_tol = t.get("angle", [None, 15.0])
         a_points = [None] if gripper else [p.id for p in request.active_points[:2]]
