@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import typer
 
 from omnimanip_cli.artifacts.io import write_json_atomic
+from omnimanip_cli.evaluation.seeds import seed_text
 
 eval_app = typer.Typer(no_args_is_help=True, help="Measure the stages against simulator ground truth.")
 
@@ -45,7 +47,7 @@ def print_table(result: dict[str, Any]) -> None:
 
     table = Table(title=f"perception, elevation {result['elevation']:g} deg, {result['image_size'][0]}x"
                         f"{result['image_size'][1]}, depth noise {result.get('depth_noise', '?')}, seeds "
-                        f"{_seed_text(result.get('seeds', []))} ({result.get('seed_set', '?')}); cells: median / "
+                        f"{seed_text(result.get('seeds', []))} ({result.get('seed_set', '?')}); cells: median / "
                         "p90 (objects failed)")
     for title in ("task", "captures", "stage failed", "plan acc", "objects"):
         table.add_column(title, justify="left" if title == "task" else "right", no_wrap=True)
@@ -69,10 +71,28 @@ def print_table(result: dict[str, Any]) -> None:
                       f"{metric_cell(apart, 'mask_iou', '{:.3f}')}")
 
 
-def _seed_text(seeds: list[int]) -> str:
-    if seeds and seeds == list(range(seeds[0], seeds[-1] + 1)):
-        return f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
-    return ",".join(map(str, seeds))
+def _tasks_and_seeds(tasks: str, seeds: str, depth_noise: str, extra_tasks: Sequence[str] = ()
+                     ) -> tuple[list[str], list[int]]:
+    """--tasks (all or ids), --seeds and --depth-noise checked as usage errors (exit 2)."""
+    from omnimanip_cli.evaluation.perception_eval import parse_seeds
+    from omnimanip_cli.sim.depth_noise import NOISE_LEVELS
+    from omnimanip_cli.sim.tasks import task_ids
+
+    known = task_ids()
+    chosen = known if tasks == "all" else [t.strip() for t in tasks.split(",") if t.strip()]
+    known = [*known, *extra_tasks]
+    unknown = [t for t in chosen if t not in known]
+    if unknown or not chosen:
+        raise typer.BadParameter(f"unknown task(s) {', '.join(unknown) or '(none given)'}; known: {', '.join(known)}",
+                                 param_hint="--tasks")
+    try:
+        seed_list = parse_seeds(seeds)
+    except ValueError as e:
+        raise typer.BadParameter(str(e), param_hint="--seeds") from e
+    if depth_noise not in NOISE_LEVELS:
+        raise typer.BadParameter(f"{depth_noise!r} is not one of {', '.join(NOISE_LEVELS)}",
+                                 param_hint="--depth-noise")
+    return chosen, seed_list
 
 
 @eval_app.command("perception")
@@ -88,26 +108,11 @@ def perception(
 ) -> None:
     """Capture each task and seed, run segment, mesh and canonicalize, and score them against ground truth."""
     from omnimanip_cli.config import resolve_config
-    from omnimanip_cli.evaluation.perception_eval import evaluate, parse_seeds
+    from omnimanip_cli.evaluation.perception_eval import evaluate
     from omnimanip_cli.sim.cameras import parse_size
-    from omnimanip_cli.sim.depth_noise import NOISE_LEVELS
     from omnimanip_cli.sim.pose_scenes import EVAL_SCENES
-    from omnimanip_cli.sim.tasks import task_ids
 
-    known = task_ids()
-    chosen = known if tasks == "all" else [t.strip() for t in tasks.split(",") if t.strip()]
-    known = [*known, *EVAL_SCENES]
-    unknown = [t for t in chosen if t not in known]
-    if unknown:
-        raise typer.BadParameter(f"unknown task(s) {', '.join(unknown)}; known: {', '.join(known)}",
-                                 param_hint="--tasks")
-    try:
-        seed_list = parse_seeds(seeds)
-    except ValueError as e:
-        raise typer.BadParameter(str(e), param_hint="--seeds") from e
-    if depth_noise not in NOISE_LEVELS:
-        raise typer.BadParameter(f"{depth_noise!r} is not one of {', '.join(NOISE_LEVELS)}",
-                                 param_hint="--depth-noise")
+    chosen, seed_list = _tasks_and_seeds(tasks, seeds, depth_noise, extra_tasks=EVAL_SCENES)
     config = resolve_config(config_path, set_)
 
     def progress(cap: dict[str, Any], objects: list[dict[str, Any]]) -> None:
@@ -123,3 +128,52 @@ def perception(
     print_table(result)
     if json_path is not None:
         write_json_atomic(json_path, result)
+
+
+@eval_app.command("primitives")
+def primitives(
+    tasks: str = typer.Option("all", "--tasks", help="all, or task ids separated by commas"),
+    seeds: str = typer.Option("0-4", "--seeds", help="seeds: A-B, or a comma list"),
+    elevation: float = typer.Option(45.0, "--elevation", help="third-person camera elevation, degrees"),
+    size: str = typer.Option("320x240", "--size", help="image size WIDTHxHEIGHT"),
+    depth_noise: str = typer.Option("realsense", "--depth-noise", help="sensor model: none, realsense, heavy"),
+    rrc: bool = typer.Option(False, "--rrc", help="also run rrc and score the accepted constraints"),
+    json_path: Path = typer.Option(..., "--json", help="write every record and the summaries here"),
+    markdown_path: Path | None = typer.Option(None, "--markdown", help="write the table as Markdown here"),
+    workdir: Path | None = typer.Option(None, "--workdir", help="keep the runs here and reuse the stages that "
+                                        "are up to date (captures and perception are shared between settings)"),
+    config_path: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
+    set_: list[str] = typer.Option([], "--set", help="config override section.key=value"),
+) -> None:
+    """Capture each task and seed, run segment .. primitives (.. rrc), score each stage's chosen constraint
+    against the simulator's named parts and joint axes."""
+    import shlex
+    import sys
+
+    from omnimanip_cli.config import resolve_config
+    from omnimanip_cli.evaluation.primitives_eval import evaluate
+    from omnimanip_cli.evaluation.primitives_report import markdown, print_table
+    from omnimanip_cli.sim.cameras import parse_size
+
+    chosen, seed_list = _tasks_and_seeds(tasks, seeds, depth_noise)
+    config = resolve_config(config_path, set_)
+
+    def progress(cap: dict[str, Any], stages: list[dict[str, Any]]) -> None:
+        parts = [f"{s['stage']} {s['action']} " + (f"[{s['failure']}]" if s.get("failure") else
+                 f"pts {_fmt(s.get('active_err_cm'), '{:.1f}')}/{_fmt(s.get('passive_err_cm'), '{:.1f}')} cm "
+                 f"dir {'ok' if s.get('direction_right') else 'WRONG'} plan {'ok' if s.get('plan_correct') else 'no'}"
+                 + (f" rrc {s['rrc_iterations']} it" if s.get("rrc_iterations") is not None else ""))
+                 for s in stages]
+        typer.echo(f"{cap['task']} seed {cap['seed']}: primitives {_fmt(cap.get('primitives_s'), '{:.2f}')} s; "
+                   + "; ".join(parts) + (f" [{cap['error']}]" if cap.get("error") else ""), err=True)
+
+    result = evaluate(chosen, seed_list, elevation=elevation, image_size=parse_size(size), config=config,
+                      depth_noise=depth_noise, with_rrc=rrc, workdir=workdir, progress=progress)
+    result["overrides"] = list(set_)
+    command = "omnimanip eval " + " ".join(shlex.quote(a) for a in sys.argv[sys.argv.index("primitives"):]) \
+        if "primitives" in sys.argv else "omnimanip eval primitives"
+    result["command"] = command
+    print_table(result)
+    write_json_atomic(json_path, result)
+    if markdown_path is not None:
+        markdown_path.write_text(markdown(result, command))

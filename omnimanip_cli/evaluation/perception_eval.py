@@ -138,21 +138,40 @@ def upright(T_world_canonical: np.ndarray) -> bool:
     return angle_deg(np.asarray(T_world_canonical, float)[:3, 2], [0.0, 0.0, 1.0]) <= UPRIGHT_TOLERANCE_DEG
 
 
-def score_objects(run_root: Path) -> tuple[list[dict[str, Any]], bool | None]:
-    """Object records of one finished (or partly finished) run against RUN/sim/, and plan_correct."""
-    run = RunDir(run_root)
-    gt = read_ground_truth(run.sim_dir)
+def _instance_masks(run: RunDir) -> tuple[InstancesArtifact | None, dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """(instances.json, the simulator's masks, segment's masks) per camera segment wrote masks for."""
     seg_dir = run.stage_dir("segment")
     instances = _read_if(seg_dir / "instances.json", InstancesArtifact)
     cams = [p.stem[len("masks_"):] for p in sorted(seg_dir.glob("masks_*.npz"))] if instances else []
     truth = sim_masks(run.sim_dir, cams) if cams else {}
     pred = {c: read_npz(seg_dir / f"masks_{c}.npz", "labels", ndim=2) for c in cams}
-    meshes = _read_if(run.stage_dir("mesh") / "meshes.json", MeshesArtifact)
-    poses = _read_if(run.stage_dir("canonicalize") / "poses.json", PosesArtifact)
+    return instances, truth, pred
+
+
+def _matches(gt: dict[str, Any], instances: InstancesArtifact | None, truth: dict[str, np.ndarray],
+             pred: dict[str, np.ndarray]) -> tuple[dict[int, tuple[int, float]], dict[int, str]]:
     objects = gt["objects"]
     instance_ids = [i.id for i in instances.instances] if instances else []
     matches = match_one_to_one(pred, truth, [int(o["label"]) for o in objects], instance_ids)
     instance_to_gt = {iid: o["name"] for o in objects if (m := matches.get(int(o["label"]))) for iid in [m[0]]}
+    return matches, instance_to_gt
+
+
+def match_instances(run: RunDir, gt: dict[str, Any]) -> tuple[dict[int, tuple[int, float]], dict[int, str]]:
+    """Ground-truth label -> (instance id, IoU), and instance id -> ground-truth object name: segment's
+    instances matched one to one to the simulator's objects on mask IoU (empty before segment ran)."""
+    return _matches(gt, *_instance_masks(run))
+
+
+def score_objects(run_root: Path) -> tuple[list[dict[str, Any]], bool | None]:
+    """Object records of one finished (or partly finished) run against RUN/sim/, and plan_correct."""
+    run = RunDir(run_root)
+    gt = read_ground_truth(run.sim_dir)
+    instances, truth, pred = _instance_masks(run)
+    meshes = _read_if(run.stage_dir("mesh") / "meshes.json", MeshesArtifact)
+    poses = _read_if(run.stage_dir("canonicalize") / "poses.json", PosesArtifact)
+    objects = gt["objects"]
+    matches, instance_to_gt = _matches(gt, instances, truth, pred)
     roles = expected_roles(gt)
     records = []
     for obj in objects:

@@ -37,3 +37,10 @@ def reporting_seeds(count: int, start: int = REPORTING.start) -> list[int]:
         raise ValueError(f"{count} seeds from {start} are not all reporting seeds "
                          f"({REPORTING.start}-{REPORTING.stop - 1})")
     return seeds
+
+
+def seed_text(seeds: list[int]) -> str:
+    """[10000, ..., 10009] -> '10000-10009'; anything else as a comma list."""
+    if seeds and seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
+    return ",".join(map(str, seeds))
