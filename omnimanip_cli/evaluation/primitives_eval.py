@@ -316,8 +316,9 @@ def _rate(values: Sequence[Any]) -> float | None:
 
 
 def _stat(values: Sequence[float | None]) -> dict[str, Any]:
-    return {"median": median(values), "p90": p90(values), "n": sum(v is not None for v in values),
-            "failures": sum(v is None for v in values)}
+    known = [float(v) for v in values if v is not None]
+    return {"median": median(values), "p90": p90(values), "mean": float(np.mean(known)) if known else None,
+            "n": len(known), "failures": len(values) - len(known)}
 
 
 def summarise_stages(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
