@@ -141,7 +141,9 @@ def primitives(
     json_path: Path = typer.Option(..., "--json", help="write every record and the summaries here"),
     markdown_path: Path | None = typer.Option(None, "--markdown", help="write the table as Markdown here"),
     workdir: Path | None = typer.Option(None, "--workdir", help="keep the runs here and reuse the stages that "
-                                        "are up to date (captures and perception are shared between settings)"),
+                                        "are up to date (captures and perception are shared between settings); "
+                                        "up to date means same config and inputs, not same code: after a code "
+                                        "change use a fresh folder"),
     config_path: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
     set_: list[str] = typer.Option([], "--set", help="config override section.key=value"),
 ) -> None:
