@@ -254,6 +254,34 @@ def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray,
     return on_body, center, radius * px
 
 
+BOXY = 0.88  # a body whose footprint fills more of its minimum-area rectangle than this is a box (a disc: 0.79)
+
+
+def _boxy(points_xy: np.ndarray) -> tuple[bool, np.ndarray | None]:
+    """Whether the footprint is a box (filled rectangle), and its side directions when it is."""
+    if len(points_xy) < 10:
+        return False, None
+    hull = cv2.convexHull(points_xy.astype(np.float32))
+    (_, _), (w, h), angle = cv2.minAreaRect(points_xy.astype(np.float32))
+    area = float(cv2.contourArea(hull))
+    if w * h <= 0:
+        return False, None
+    a = np.radians(angle)
+    sides = np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])
+    return area / (w * h) > BOXY, sides
+
+
+def _snap_to_side(u: np.ndarray, sides: np.ndarray) -> np.ndarray:
+    """The box side normal (of four) closest to horizontal direction ``u``: a handle's face is a box side."""
+    options = [*sides, *(-sides)]
+    best = max(options, key=lambda d: float(d @ u[:2]))
+    return np.array([best[0], best[1], 0.0])
+
+
+def _index_of(items: list[PointCandidate], item: PointCandidate) -> int:
+    return next(i for i, x in enumerate(items) if x is item)  # by identity: candidates hold arrays
+
+
 def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.ndarray | None = None
                  ) -> np.ndarray:
     """Parts off the main body: handles (loops, bars) and spouts (rising outwards, tip high).
@@ -272,6 +300,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
     if len(body_pts) < 20:
         return in_part
     body_top = float(body_pts[:, 2].max())
+    boxy, sides = _boxy(body_pts[:, :2])  # a box carries handles, never a spout (a vessel is round)
     found: list[PointCandidate] = []
     found_parts: list[tuple[float, float, bool]] = []  # median height, width, loop
     tips: list[np.ndarray] = []
@@ -297,6 +326,9 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         if float(np.ptp(pts[:, 2])) < 0.012 and float(pts[:, 2].max()) < 0.2 * body_top:
             continue  # a flat fringe at the foot (table points the reconstruction kept), not a part
         zspan = float(np.ptp(pts[:, 2]))
+        body_height = float(np.ptp(body_pts[:, 2]))
+        if zspan >= 0.9 * body_height and reach < min(0.04, 0.25 * zspan):
+            continue  # a wall or edge the reconstruction bulged out the body's full height: no part
         in_part[off_body[idx]] = True
         # rising: the outer third of the part (away from the body) sits higher than its inner third
         t_lo, t_hi = np.percentile(t, [33, 67])
@@ -332,7 +364,8 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         reach_of.append(reach)
         tips.append(tip_high)
         spout_like = outer_z > 0.6 * body_top and outer_span < 0.5 * max(zspan, 1e-3)
-        if (rise > max(0.01, 0.25 * zspan) or spout_like) and not loop and float(tip_high[2]) > 0.5 * body_top:
+        if (not boxy and (rise > max(0.02, 0.25 * zspan) or spout_like) and not loop
+                and float(tip_high[2]) > 0.5 * body_top):
             why = (f"a part sticking {100 * reach:.1f} cm out of the body, rising outwards ({100 * rise:.1f} cm), "
                    f"its tip {100 * tip_high[2]:.1f} cm high: a spout")
             found.append(PointCandidate("tip", "spout_tip", tip_high, why, frozenset({"spout", "protrusion"}), u))
@@ -345,13 +378,14 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
                                         frozenset({"handle", "protrusion", "loop" if loop else "bar"}), u))
             reaches[len(found) - 1] = reach
     # two parts on opposite sides of a body (a teapot): the one whose outer end sits higher is the spout (its
-    # mouth is high up), the other the handle, unless only the spout-to-be encloses a loop
-    if len(found) == 2:
+    # mouth is high up), the other the handle
+    if len(found) == 2 and not boxy:  # vessels are round; two parts on a box's sides are handles or doors
         (zi, wi, li), (zj, wj, lj) = found_parts
         ni, nj = found[0].normal, found[1].normal
         if ni is not None and nj is not None and float(ni @ nj) < -0.5 and abs(zi - zj) >= 0.005:
             spout, handle_i = (0, 1) if zi > zj else (1, 0)
-            if not found_parts[spout][2]:
+            # (no loop test here: a square spout seen from the side encloses its bore)
+            if spout >= 0:
                 for k, kind in ((spout, "spout"), (handle_i, "handle")):
                     c = found[k]
                     side = "higher" if kind == "spout" else "lower"
@@ -364,10 +398,10 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
                         found[k] = PointCandidate("handle", "handle", grips[k], why,
                                                   frozenset({"handle", "protrusion", "bar"}), c.normal)
                         reaches[k] = reach_of[k]
-    # the largest of each kind keeps the plain name
+    # the part reaching furthest out keeps the plain name
     for kind_name in ("handle", "spout_tip"):
         same = [c for c in found if c.name == kind_name]
-        same.sort(key=lambda c: -np.linalg.norm(c.p[:2] - center))
+        same.sort(key=lambda c: -reach_of[_index_of(found, c)])
         for i, c in enumerate(same[1:], start=2):
             c.name = f"{kind_name}_{i}"
     parts.candidates.extend(found)
@@ -377,13 +411,15 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
     if handle is not None:
         front = handle.normal
         assert front is not None
+        if boxy and sides is not None:
+            front = _snap_to_side(front, sides)  # the handle's side of a box faces along a side's normal
         t = body_pts @ front
         face_pts = body_pts[t >= t.max() - 0.01]
         face = face_pts.mean(axis=0)
         face[2] = float(handle.p[2])
         parts.front = front
         parts.front_depth = float(np.ptp(t))
-        parts.handle_reach = reaches.get(found.index(handle))
+        parts.handle_reach = reaches.get(_index_of(found, handle), reach_of[_index_of(found, handle)])
         parts.protrusion_depth = _protrusion_depth(body_pts, front)
         parts.candidates.append(PointCandidate(
             "front_face", "front_face", face, f"the body's face on the side that carries the handle "
@@ -525,6 +561,33 @@ def _without_skirt(s: np.ndarray) -> np.ndarray:
     return s[keep] if keep.sum() >= 0.5 * len(s) else s
 
 
+def _handle_from_observed(parts: ObjectParts, seen: np.ndarray, short: float) -> None:
+    """When the mesh shows no handle, look for one in what the cameras saw: a completed mesh may close an
+    unseen face right where a handle stands (a cabinet seen from behind shows only its handle's top)."""
+    alt = ObjectParts(samples=seen, extents=np.ptp(seen, axis=0))
+    _protrusions(alt, seen, short)
+    handle = alt.get("handle")
+    if handle is None:
+        return
+    handle.why = f"{handle.why} (found in the observed points only)"
+    handle.tags = handle.tags | {"observed"}
+    # a mesh part on the handle's side that was read as something else gives way to what the cameras saw
+    assert handle.normal is not None
+    parts.candidates = [c for c in parts.candidates if not (c.kind == "tip" and "spout" in c.tags and
+                                                             c.normal is not None and float(c.normal @ handle.normal)
+                                                             > np.cos(np.radians(SIDE_DEG)))]
+    parts.candidates.append(handle)
+    spout = alt.get("spout_tip")
+    if spout is not None and not any(c.name == "spout_tip" for c in parts.candidates):
+        spout.why = f"{spout.why} (found in the observed points only)"
+        parts.candidates.append(spout)
+    face = alt.get("front_face")
+    if face is not None:
+        parts.candidates.append(face)
+        parts.front, parts.front_depth = alt.front, alt.front_depth
+        parts.protrusion_depth, parts.handle_reach = alt.protrusion_depth, alt.handle_reach
+
+
 def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | None, seed: int = 0,
                  observed: np.ndarray | None = None) -> ObjectParts:
     """Candidates of one object from its canonical mesh (vertices in the canonical frame); ``observed`` are
@@ -558,7 +621,10 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     if extents[long_i] >= ELONGATED * max(short, 1e-4):
         _stick(parts, s, horizontal[long_i])
     else:
-        in_part = _protrusions(parts, s, short, None if observed is None else _without_skirt(np.asarray(observed)))
+        seen = None if observed is None else _without_skirt(np.asarray(observed, float))
+        in_part = _protrusions(parts, s, short, seen)
+        if not any("handle" in c.tags for c in parts.candidates) and seen is not None and len(seen) >= 200:
+            _handle_from_observed(parts, seen, short)
         if (~in_part).sum() >= 0.5 * len(s):
             body = s[~in_part]  # a spout rising above the rim must not move the opening or the top
         _top_part(parts, body)
