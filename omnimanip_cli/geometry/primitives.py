@@ -356,15 +356,14 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
                   f"zpct={np.round(np.percentile(pts[:, 2], [5, 50, 95]), 3)} "
                   f"tip={np.round(tip_high, 3)} body_top={body_top:.3f} n={len(pts)}")
         # the part's outer end: a spout's mouth is high and short, a handle's outer bar runs down its height
-        outer_z, outer_span = float(outer[:, 2].mean()), float(np.ptp(outer[:, 2]))
+        outer_z, _outer_span = float(outer[:, 2].mean()), float(np.ptp(outer[:, 2]))
         found_parts.append((outer_z, width, loop))
         bases.append(f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, its outer end "
                      f"{100 * outer_z:.1f} cm high")
         grips.append(outer.mean(axis=0))
         reach_of.append(reach)
         tips.append(tip_high)
-        spout_like = outer_z > 0.6 * body_top and outer_span < 0.5 * max(zspan, 1e-3)
-        if (not boxy and (rise > max(0.02, 0.25 * zspan) or spout_like) and not loop
+        if (not boxy and rise > max(0.02, 0.25 * zspan) and not loop
                 and float(tip_high[2]) > 0.5 * body_top):
             why = (f"a part sticking {100 * reach:.1f} cm out of the body, rising outwards ({100 * rise:.1f} cm), "
                    f"its tip {100 * tip_high[2]:.1f} cm high: a spout")
