@@ -47,13 +47,14 @@ class Test:
 
 @dataclass
 class StageSituation:
-    """One stage as RRC sees it: its action and objects, and the grasp held from an earlier stage."""
+    """One stage as RRC sees it: its action, part and objects, and the grasp held from an earlier stage."""
 
     action: str
     passive: PerceivedObject
     active: PerceivedObject | None
     held: HeldGrasp | None
     prefer: str = "upright"
+    part: str | None = None
     last_outcome: dict[str, np.ndarray] = field(default_factory=dict)
 
 
@@ -150,6 +151,26 @@ class GeometricChecker:
         except IKError:
             return False
 
+    # -- the points the stage acts on ---------------------------------------------------------------
+    def _point_test(self, c: Constraint, s: StageSituation) -> Test:
+        """Each chosen point is a candidate of the kind the stage needs (a handle for a handle grasp, a stick's
+        end for an insertion, an opening to pour into): the affordance selectors, applied as a check. A
+        point the reasoner located by a cell (no candidate) cannot be judged here."""
+        from omnimanip_cli.reasoning.rules.affordances import load_affordances, selector_matches
+
+        aff = load_affordances()
+        for role, prim, obj in (("active", c.active, s.active), ("passive", c.passive, s.passive)):
+            if prim.object is None or prim.point is None or obj is None or obj.parts is None:
+                continue
+            cand = obj.parts.get(prim.point.split("/", 1)[1])
+            selectors = aff.point_selectors(s.action, role, s.part if role == "passive" else None)
+            if cand is None or not selectors:
+                continue
+            if not any(selector_matches(sel, cand.kind, cand.name, cand.tags) for sel in selectors):
+                what = s.part if role == "passive" and s.part else f"{s.action} {role}"
+                return Test(False, f"{prim.point} is no {what} point (a {cand.kind})")
+        return Test(True, "")
+
     # -- per-action task tests --------------------------------------------------------------------
     def _opening(self, c: Constraint, passive: PerceivedObject) -> tuple[np.ndarray, float, float] | None:
         parts = passive.parts
@@ -184,7 +205,11 @@ class GeometricChecker:
                             f"{np.degrees(angle_between(out.T_active[:3, 2], up)):.0f} deg")
             if action == "insert":
                 radius = opening[1] if opening else 0.02
-                tilt = np.degrees(angle_between(a.direction, up))
+                # the stick's own long axis, not the candidate's direction (which may be any axis)
+                parts = s.active.parts
+                axis = a.direction if parts is None or parts.long_axis is None else \
+                    out.T_active[:3, :3] @ parts.long_axis
+                tilt = min(np.degrees(angle_between(axis, up)), np.degrees(angle_between(-axis, up)))
                 if off > 0.7 * radius:
                     return Test(False, f"the end is {100 * off:.1f} cm off the opening's axis", False)
                 if tilt > 20.0:
@@ -259,7 +284,9 @@ class GeometricChecker:
         allow = abs(c.distance.target) + 0.015 if (c.distance and s.action in PRESSING_ACTIONS) else 0.0
         if out.held and s.active is not None:
             pts = apply(out.T_active, self._canon_samples(s.active))
-            depth, who = self._penetration(pts, {s.active.label}, s.passive, allow, opening)
+            # into an opening the task test judges the passive object (a perceived rim is millimetres off)
+            skip = {s.active.label} | ({s.passive.label} if opening is not None else set())
+            depth, who = self._penetration(pts, skip, s.passive, allow, opening)
         else:
             pts = apply(T_tcp, self._hand)
             skip = {s.passive.label} if s.action in ("grasp", "pull", "rotate") else set()
@@ -267,7 +294,9 @@ class GeometricChecker:
         measured["penetration_mm"] = round(1000 * depth, 2)
         if depth * 1000 > self.params.penetration_mm:
             return Check("failure", f"it penetrates {who} by {1000 * depth:.0f} mm", measured, outcome=out.T_active)
-        test = self._task_test(c, s, out)
+        test = self._point_test(c, s)
+        if test.ok:
+            test = self._task_test(c, s, out)
         if not test.ok:
             return Check("refine" if test.direction_only else "failure", test.reason, measured, outcome=out.T_active)
         return Check("success", test.reason, measured, outcome=out.T_active)

@@ -62,7 +62,7 @@ def plan_stages(plan: TaskPlanArtifact, constraints: ConstraintsArtifact, scene:
         if passive is None:
             return records, images, f"stage {sc.stage_index} ({sc.action}) has no passive object"
         active = scene.objects.get(sc.active) if sc.active else None
-        situation = StageSituation(stage.action, passive, active, held, prefer(stage.action))
+        situation = StageSituation(stage.action, passive, active, held, prefer(stage.action), stage.part)
 
         def check(c, refining, k, phase, _s=situation, _sc=sc):  # type: ignore[no-untyped-def]
             result = checker.check(c, _s)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from omnimanip_cli.artifacts.models import ConstraintsArtifact, RRCArtifact
+from omnimanip_cli.artifacts.models import ConstraintsArtifact, PointsArtifact, RRCArtifact
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.config import RunConfig
 from omnimanip_cli.reasoning.errors import MalformedAnswer
@@ -98,3 +98,18 @@ def test_a_malformed_verdict_gets_one_repair_then_fails(run, fake_server: FakeCh
     with pytest.raises(MalformedAnswer):
         RRC.run(StageContext(run=run, config=config, out=run.root / "vlm"))
     assert len(fake_server.received) == 2
+
+
+def test_a_point_of_the_wrong_kind_is_refused(run) -> None:  # type: ignore[no-untyped-def]
+    path = run.stage_dir("primitives") / "constraints.json"
+    cons = read_artifact(path, ConstraintsArtifact)
+    top = cons.stages[1].candidates[0]
+    points = {p.id: p for p in read_artifact(run.stage_dir("primitives") / "points.json", PointsArtifact).points}
+    wrong = points["cup/top_center"]  # lifting the cup by its top onto the dish's top: not the lift's point
+    cons.stages[1].candidates = [top.model_copy(update={"active": top.active.model_copy(
+        update={"point": wrong.id, "p": wrong.p_canon})})]
+    write_artifact(path, cons)
+    result = execute_stage(run, RRC, RunConfig())
+    assert result.outcome == "failed"
+    art = read_artifact(run.stage_dir("rrc") / "rrc.json", RRCArtifact)
+    assert "cup/top_center is no lift active point" in art.stages[1].iterations[0].reason
