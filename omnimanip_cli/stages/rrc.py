@@ -18,6 +18,7 @@ from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.backends import register
 from omnimanip_cli.errors import BadInputError, StageFailed
 from omnimanip_cli.reasoning.factory import make_reasoner
+from omnimanip_cli.reasoning.primitives.candidates import ensure_parts
 from omnimanip_cli.reasoning.rules.affordances import load_affordances
 from omnimanip_cli.rrc.geometric import GeometricChecker, GeometricParams
 from omnimanip_cli.rrc.plan import PlanningSettings, plan_stages, rrc_artifact
@@ -52,6 +53,8 @@ class RRCStage(Stage):
         plan = read_plan(ctx.run)
         constraints = read_artifact(ctx.run.stage_dir("primitives") / "constraints.json", ConstraintsArtifact)
         scene = load_perceived(ctx.run, plan)
+        for obj in scene.objects.values():
+            ensure_parts(obj)  # the candidates the constraints name (openings, sticks) for the checks
         g = cfg.geometric
         checker = GeometricChecker(scene, GeometricParams(penetration_mm=g.penetration_mm, reach=g.reach,
                                                           reach_radius=g.reach_radius))

@@ -52,12 +52,18 @@ def visible_in(p_world: np.ndarray, instance_id: int, frames: dict[str, CameraFr
     return out
 
 
-def object_candidates(obj: PerceivedObject, frames: dict[str, CameraFrame], masks: dict[str, np.ndarray]
-                      ) -> list[WorldCandidate]:
-    """Candidates on ``obj``'s canonical mesh (computed once and kept on the object), placed in the world."""
+def ensure_parts(obj: PerceivedObject) -> None:
+    """The object's parts and candidates, computed once (deterministic: the same as primitives saw)."""
     if obj.parts is None:
         obj.parts = object_parts(obj.vertices, obj.faces, open_top=obj.open_top, seed=obj.instance_id,
                                  observed=obj.observed)
+
+
+def object_candidates(obj: PerceivedObject, frames: dict[str, CameraFrame], masks: dict[str, np.ndarray]
+                      ) -> list[WorldCandidate]:
+    """Candidates on ``obj``'s canonical mesh (computed once and kept on the object), placed in the world."""
+    ensure_parts(obj)
+    assert obj.parts is not None
     out = []
     for c in obj.parts.candidates:
         pw = obj.to_world(c.p)
