@@ -126,7 +126,7 @@ def _band_centroid(s: np.ndarray, u: np.ndarray, width: float, sign: float) -> t
     return band, tip
 
 
-def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
+def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray, observed: np.ndarray | None = None) -> None:
     """The two ends of an elongated object: thin and thick told apart by the cross-section near each end."""
     length = float(np.ptp(s @ axis))
     width = max(0.15 * length, 0.01)
@@ -164,13 +164,22 @@ def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
                                                frozenset({"head", "striking_face"}), np.array([0.0, 0.0, -1.0])))
         # the thin part's grasp point: a quarter of the way from where the thick end begins to the thin tip
         t = s @ parts.long_axis
-        thick_start = float(t.max()) - _thick_extent(s, parts.long_axis, max(thin[3], 0.004))
+        thin_v, thick_v = sorted((a, b))
+        thick_start = float(t.max()) - _thick_extent(s, parts.long_axis, name, thin_v, thick_v)
         grip_t = thick_start - 0.25 * (thick_start - float(t.min()))
         near = s[np.abs(t - grip_t) < 0.01]
         grip = near.mean(axis=0) if len(near) else 0.5 * (thin[2] + thick[2])
         grip[2] = float(np.median(near[:, 2])) if len(near) else grip[2]
+        where = "the mesh"
+        if observed is not None and len(observed):
+            # a thin part's mesh may be smeared wide; where the cameras saw it there is the part itself
+            seen = observed[np.abs(observed @ parts.long_axis - grip_t) < 0.01]
+            if len(seen) >= 8:
+                grip = np.median(seen, axis=0)
+                where = f"{len(seen)} observed points"
         parts.candidates.append(PointCandidate("handle", "handle", grip, f"{why}: on the thin part, a quarter of "
-                                               "its length from the thick end", frozenset({"handle", "stick"})))
+                                               f"its length from the thick end (from {where})",
+                                               frozenset({"handle", "stick"})))
     else:
         why = (f"stick {100 * length:.1f} cm long; its ends look alike ({100 * th1:.1f} and {100 * th2:.1f} cm "
                f"thick, {100 * h1:.1f} and {100 * h2:.1f} cm high)")
@@ -180,17 +189,27 @@ def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
                                                    None, flagged="ends alike: either may be meant"))
 
 
-def _thick_extent(s: np.ndarray, axis: np.ndarray, thin_thickness: float) -> float:
-    """How far from the thick extreme the cross-section stays clearly thicker than the thin end."""
+def _thick_extent(s: np.ndarray, axis: np.ndarray, cue: str, thin_value: float, thick_value: float) -> float:
+    """How far from the thick extreme the thick end runs: slices of the stick measured by the cue that told the
+    ends apart (height off the table, cross-section, surface) until the measure drops below halfway."""
     t = s @ axis
     other = np.array([-axis[1], axis[0], 0.0])
-    top = float(t.max())
+    top, zmin = float(t.max()), float(s[:, 2].min())
     step = 0.005
+    width = max(0.15 * float(np.ptp(t)), 0.01)  # the ends were measured over this band: compare like with like
+    half = 0.5 * (thin_value + thick_value)
     depth = step
     while depth < np.ptp(t):
         sl = s[(t <= top - depth + step) & (t > top - depth)]
-        if len(sl) >= 5 and max(np.ptp(sl @ other), np.ptp(sl[:, 2])) < 1.3 * thin_thickness:
-            return depth
+        if len(sl) >= 5:
+            if cue == "high":
+                value = float(np.percentile(sl[:, 2], 95) - zmin)
+            elif cue == "thick":
+                value = max(float(np.subtract(*np.percentile(v, [90, 10]))) for v in (sl @ other, sl[:, 2]))
+            else:
+                value = len(sl) * width / step
+            if value < half:
+                return depth
         depth += step
     return 0.5 * float(np.ptp(t))
 
@@ -618,7 +637,7 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     short = float(min(extents[0], extents[1]))
     body = s
     if extents[long_i] >= ELONGATED * max(short, 1e-4):
-        _stick(parts, s, horizontal[long_i])
+        _stick(parts, s, horizontal[long_i], None if observed is None else _without_skirt(np.asarray(observed)))
     else:
         seen = None if observed is None else _without_skirt(np.asarray(observed, float))
         in_part = _protrusions(parts, s, short, seen)

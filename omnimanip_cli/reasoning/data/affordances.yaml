@@ -7,7 +7,9 @@
 # directions: per action and role, direction selectors scored in order (score 1.0, 0.8, 0.6, ...): "up", "down"
 #   (canonical +z / -z), "towards:<candidate name or tag>" (the horizontal axis pointing at it), "stick"
 #   (a stick's long axis from its thin end to its thick end), "front" (the normal of a side that carries a
-#   handle), "hinge" (a hinge line's axis), "outward" (out of a plate's outer face). Unlisted axes score 0.1.
+#   handle), "hinge" (a hinge line's axis), "outward" (out of a plate's outer face), "handle_approach" (onto a
+#   handle from outside, leaning 50 degrees towards the body). Unlisted axes score 0.1. A role may list
+#   selectors per part, like points.
 #   A gripper's contact stands off its point along the best passive direction (the surface normal there).
 # constraints: per action the ordered templates of K_i. distance: [target m, tolerance m], along: distance |
 #   passive_direction (negative targets put the active point inside the passive object); angle: [deg, tol].
@@ -66,7 +68,10 @@ points:
       default: [name:top_part, name:top_center]
 
 directions:
-  grasp: {passive: [down, front]}
+  grasp:
+    passive:
+      handle: [handle_approach, down]   # from outside the handle, the hand leaning towards the body
+      default: [down, front]
   lift: {active: [up], passive: [up]}
   place: {active: [up], passive: [up]}
   fit: {active: [up], passive: [up]}

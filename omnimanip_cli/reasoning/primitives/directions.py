@@ -29,6 +29,17 @@ class DirectionCandidate:
     facts: list[str] = field(default_factory=list)
 
 
+HANDLE_APPROACH_DEG = 50.0  # a handle is grasped from outside with the hand leaning this far from vertical
+
+
+def handle_approach(outward: np.ndarray) -> np.ndarray:
+    """The approach onto a handle from outside it: down, leaning towards the body (the handle's outward normal
+    reversed) by HANDLE_APPROACH_DEG; fingers then close across the bar."""
+    a = np.radians(HANDLE_APPROACH_DEG)
+    v = np.cos(a) * np.array([0.0, 0.0, -1.0]) - np.sin(a) * np.asarray(outward, float)
+    return v / np.linalg.norm(v)
+
+
 def uniform_directions(n: int) -> np.ndarray:
     """``n`` unit vectors spread evenly on the sphere (Fibonacci lattice), deterministic."""
     k = np.arange(n) + 0.5
@@ -45,6 +56,9 @@ def _named_facts(parts: ObjectParts) -> list[tuple[str, np.ndarray]]:
         out.append(("stick", parts.long_axis))
     if parts.front is not None:
         out += [("front", parts.front), ("back", -parts.front)]
+    handle = parts.get("handle")
+    if handle is not None and handle.normal is not None and "stick" not in handle.tags:
+        out.append(("handle_approach", handle_approach(handle.normal)))
     if parts.hinge is not None:
         out.append(("hinge", parts.hinge.axis))
         panel = parts.get("panel_push")
@@ -81,6 +95,9 @@ def direction_candidates(parts: ObjectParts, sampling: str, n_uniform: int) -> l
     if parts.front is not None:
         out += [DirectionCandidate("front", parts.front.copy(), "part"),
                 DirectionCandidate("back", -parts.front, "part")]
+    handle = parts.get("handle")
+    if handle is not None and handle.normal is not None and "stick" not in handle.tags:
+        out.append(DirectionCandidate("handle_approach", handle_approach(handle.normal), "part"))
     if parts.hinge is not None:
         out.append(DirectionCandidate("hinge", parts.hinge.axis.copy(), "part"))
         panel = parts.get("panel_push")

@@ -46,8 +46,11 @@ class Affordances:
             return list(table[part])
         return list(table.get("default", []))
 
-    def direction_selectors(self, action: str, role: str) -> list[str]:
-        return list(self.data.get("directions", {}).get(action, {}).get(role, []))
+    def direction_selectors(self, action: str, role: str, part: str | None = None) -> list[str]:
+        table = self.data.get("directions", {}).get(action, {}).get(role, [])
+        if isinstance(table, dict):  # by the part the stage names, like points
+            return list(table.get(part, table.get("default", [])) if part else table.get("default", []))
+        return list(table)
 
     def templates(self, action: str) -> list[dict[str, Any]]:
         return list(self.data.get("constraints", {}).get(action, []))
@@ -122,7 +125,7 @@ def _caption(facts: list[str]) -> str:
 
 def caption_directions_by_rules(request: CaptionDirectionsRequest, aff: Affordances) -> CaptionDirectionsAnswer:
     role = "active" if request.stage.active == request.object else "passive"
-    selectors = aff.direction_selectors(request.stage.action, role)
+    selectors = aff.direction_selectors(request.stage.action, role, request.stage.part if role == "passive" else None)
     out = []
     for axis in request.axes:
         score = UNLISTED_SCORE
