@@ -40,6 +40,8 @@ from omnimanip_cli.robot import panda
 
 GRASP_ACTIONS = ("grasp",)
 OBJECT_ACTIONS = ("lift", "place", "fit", "insert", "pour", "hammer")
+PRESSING = ("hammer", "press", "push")  # actions that push into their passive object
+PRESS_SLACK = 0.015  # m a pressing action may go past its target into the perceived mesh
 GRIPPER_ACTIONS = ("press", "push", "pull", "rotate")
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -272,9 +274,13 @@ class Planner:
         if passive not in self.scene.objects:
             raise PlanFailed(stage.index, f"{stage.action}: passive object {passive!r} is not in the perceived scene")
         cfg = self.config
-        hand_margin_passive = cfg.passive_margin if held_name is None else cfg.collision_margin
+        passive_margin = cfg.passive_margin
+        if stage.action in PRESSING and c.distance is not None:
+            # a strike or a press goes into its target by design, and a perceived mesh is a few mm off
+            passive_margin = -(abs(c.distance.target) + PRESS_SLACK)
+        hand_margin_passive = passive_margin if held_name is None else cfg.collision_margin
         hand = hand_points(hand_opening, cfg.optimize.gripper_points)
-        obstacles = [Obstacle(o, cfg.passive_margin if o.name == passive else cfg.collision_margin,
+        obstacles = [Obstacle(o, passive_margin if o.name == passive else cfg.collision_margin,
                               hand_margin_passive if o.name == passive else cfg.collision_margin)
                      for o in self.scene.others(held_name)]
         problem = PoseProblem(c, self.scene.objects[passive].T_world_canon, T_tcp_active, held_points, hand,
