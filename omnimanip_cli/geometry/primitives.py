@@ -66,6 +66,7 @@ class ObjectParts:
     front_depth: float | None = None  # the body's depth along ``front``, m
     protrusion_depth: float | None = None  # how far a part sticks out ahead of the body's front face, m
     handle_reach: float | None = None  # how far the handle stands out of the body's front, m
+    boxy: bool = False  # the body seen from above is a box (a cabinet), not round (a vessel)
     hinge: Hinge | None = None
     notes: list[str] = field(default_factory=list)
 
@@ -320,6 +321,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         return in_part
     body_top = float(body_pts[:, 2].max())
     boxy, sides = _boxy(body_pts[:, :2])  # a box carries handles, never a spout (a vessel is round)
+    parts.boxy = boxy
     found: list[PointCandidate] = []
     found_parts: list[tuple[float, float, bool]] = []  # median height, width, loop
     tips: list[np.ndarray] = []

@@ -57,7 +57,7 @@ def _named_facts(parts: ObjectParts) -> list[tuple[str, np.ndarray]]:
     if parts.front is not None:
         out += [("front", parts.front), ("back", -parts.front)]
     handle = parts.get("handle")
-    if handle is not None and handle.normal is not None and "stick" not in handle.tags:
+    if handle is not None and handle.normal is not None and "stick" not in handle.tags and not parts.boxy:
         out.append(("handle_approach", handle_approach(handle.normal)))
     if parts.hinge is not None:
         out.append(("hinge", parts.hinge.axis))
@@ -96,7 +96,8 @@ def direction_candidates(parts: ObjectParts, sampling: str, n_uniform: int) -> l
         out += [DirectionCandidate("front", parts.front.copy(), "part"),
                 DirectionCandidate("back", -parts.front, "part")]
     handle = parts.get("handle")
-    if handle is not None and handle.normal is not None and "stick" not in handle.tags:
+    if handle is not None and handle.normal is not None and "stick" not in handle.tags and not parts.boxy:
+        # a vessel's handle; a box's handle (a drawer's) is grasped from above and pulled straight out
         out.append(DirectionCandidate("handle_approach", handle_approach(handle.normal), "part"))
     if parts.hinge is not None:
         out.append(DirectionCandidate("hinge", parts.hinge.axis.copy(), "part"))
