@@ -25,6 +25,8 @@ from omnimanip_cli.geometry.errors import DegenerateGeometryError
 
 SAMPLES = 5000
 ELONGATED = 2.2  # long / short footprint side from which an object is a stick with two ends
+ELONGATED_FLAT = 1.8  # ... or from which a flat one is (height under FLAT x its short side)
+FLAT = 0.4
 ENDS_ALIKE = 1.3  # thickness ratio below which the two ends of a stick cannot be told apart
 ENDS_AREA_ALIKE = 1.6  # ... and surface-area ratio (the samples near each end) below which neither can
 TOP_BAND = 0.008  # m: the top surface of an object is this thick
@@ -593,7 +595,7 @@ def _handle_from_observed(parts: ObjectParts, seen: np.ndarray, short: float) ->
     handle.tags = handle.tags | {"observed"}
     # a mesh part on the handle's side that was read as something else gives way to what the cameras saw
     assert handle.normal is not None
-    parts.candidates = [c for c in parts.candidates if not (c.kind == "tip" and "spout" in c.tags and
+    parts.candidates[:] = [c for c in parts.candidates if not (c.kind == "tip" and "spout" in c.tags and
                                                              c.normal is not None and float(c.normal @ handle.normal)
                                                              > np.cos(np.radians(SIDE_DEG)))]
     parts.candidates.append(handle)
@@ -638,7 +640,9 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     long_i = int(np.argmax(extents[:2]))
     short = float(min(extents[0], extents[1]))
     body = s
-    if extents[long_i] >= ELONGATED * max(short, 1e-4):
+    ratio = float(extents[long_i]) / max(short, 1e-4)
+    flat = float(extents[2]) <= FLAT * short  # a lying stick is flat; a reconstruction may widen it, not raise it
+    if ratio >= ELONGATED or (ratio >= ELONGATED_FLAT and flat):
         _stick(parts, s, horizontal[long_i], None if observed is None else _without_skirt(np.asarray(observed)))
     else:
         seen = None if observed is None else _without_skirt(np.asarray(observed, float))
@@ -652,7 +656,7 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     body_hi = float(body[:, 2].max())
     top = body[body[:, 2] >= body_hi - TOP_BAND]
     tc = top.mean(axis=0)
-    C.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], body_hi]),
+    parts.candidates.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], body_hi]),
                             "centre of the body's highest surface", normal=np.array([0.0, 0.0, 1.0])))
     if open_top or (open_top is None and _looks_open(body)):
         _opening(parts, body)
