@@ -25,7 +25,10 @@ from omnimanip_cli.geometry.errors import DegenerateGeometryError
 
 SAMPLES = 5000
 ELONGATED = 2.2  # long / short footprint side from which an object is a stick with two ends
+ELONGATED_FLAT = 1.8  # ... or from which a flat one is (height under FLAT x its short side)
+FLAT = 0.4
 ENDS_ALIKE = 1.3  # thickness ratio below which the two ends of a stick cannot be told apart
+ENDS_AREA_ALIKE = 1.6  # ... and surface-area ratio (the samples near each end) below which neither can
 TOP_BAND = 0.008  # m: the top surface of an object is this thick
 MIN_PROTRUSION_AREA = 2.0e-4  # m^2 seen from above (2 cm^2)
 DEBUG = False  # print each part found (development aid)
@@ -65,6 +68,7 @@ class ObjectParts:
     front_depth: float | None = None  # the body's depth along ``front``, m
     protrusion_depth: float | None = None  # how far a part sticks out ahead of the body's front face, m
     handle_reach: float | None = None  # how far the handle stands out of the body's front, m
+    boxy: bool = False  # the body seen from above is a box (a cabinet), not round (a vessel)
     hinge: Hinge | None = None
     notes: list[str] = field(default_factory=list)
 
@@ -125,7 +129,7 @@ def _band_centroid(s: np.ndarray, u: np.ndarray, width: float, sign: float) -> t
     return band, tip
 
 
-def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
+def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray, observed: np.ndarray | None = None) -> None:
     """The two ends of an elongated object: thin and thick told apart by the cross-section near each end."""
     length = float(np.ptp(s @ axis))
     width = max(0.15 * length, 0.01)
@@ -133,13 +137,24 @@ def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
     ends = []
     for sign in (1.0, -1.0):
         band, tip = _band_centroid(s, axis, width, sign)
-        thickness = max(float(np.ptp(band @ other)), float(np.ptp(band[:, 2])))
-        ends.append((sign, band, tip, thickness))
-    (s1, b1, t1, th1), (s2, b2, t2, th2) = ends
-    ratio = max(th1, th2) / max(min(th1, th2), 1e-4)
-    if ratio >= ENDS_ALIKE:
-        thin, thick = (ends[0], ends[1]) if th1 < th2 else (ends[1], ends[0])
-        why = f"stick {100 * length:.1f} cm long; its ends are {100 * thin[3]:.1f} and {100 * thick[3]:.1f} cm thick"
+        # robust spreads (a few stray samples of a noisy reconstruction must not make an end thick)
+        spread = [float(np.subtract(*np.percentile(v, [90, 10]))) for v in (band @ other, band[:, 2])]
+        height = float(np.percentile(band[:, 2], 95) - s[:, 2].min())  # above the table: a lying stick's head
+        ends.append((sign, band, tip, max(spread), height))
+    (s1, b1, t1, th1, h1), (s2, b2, t2, th2, h2) = ends
+    # three cues, most robust first: how high each end stands off the table, how thick its cross-section is,
+    # how much surface it has (area sampling); a reconstruction may smear a thin stem sideways, not upwards
+    cues = [("high", h1, h2, ENDS_ALIKE), ("thick", th1, th2, ENDS_ALIKE),
+            ("surface", float(len(b1)), float(len(b2)), ENDS_AREA_ALIKE)]
+    decided = next(((name, a, b) for name, a, b, limit in cues if max(a, b) / max(min(a, b), 1e-4) >= limit),
+                   None)
+    if decided is not None:
+        name, a, b = decided
+        thin, thick = (ends[0], ends[1]) if a < b else (ends[1], ends[0])
+        unit = "cm" if name != "surface" else "samples"
+        scale = 100.0 if name != "surface" else 1.0
+        why = (f"stick {100 * length:.1f} cm long; its ends are {scale * min(a, b):.1f} and {scale * max(a, b):.1f} "
+               f"{unit} {name}")
         parts.long_axis = thick[0] * axis
         parts.candidates.append(PointCandidate("tip", "tip_thin", thin[2], f"{why}: the thinner end",
                                                frozenset({"thin_end", "stick_end"}), -parts.long_axis))
@@ -152,33 +167,52 @@ def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray) -> None:
                                                frozenset({"head", "striking_face"}), np.array([0.0, 0.0, -1.0])))
         # the thin part's grasp point: a quarter of the way from where the thick end begins to the thin tip
         t = s @ parts.long_axis
-        thick_start = float(t.max()) - _thick_extent(s, parts.long_axis, thin[3])
+        thin_v, thick_v = sorted((a, b))
+        thick_start = float(t.max()) - _thick_extent(s, parts.long_axis, name, thin_v, thick_v)
         grip_t = thick_start - 0.25 * (thick_start - float(t.min()))
         near = s[np.abs(t - grip_t) < 0.01]
         grip = near.mean(axis=0) if len(near) else 0.5 * (thin[2] + thick[2])
         grip[2] = float(np.median(near[:, 2])) if len(near) else grip[2]
+        where = "the mesh"
+        if observed is not None and len(observed):
+            # a thin part's mesh may be smeared wide; where the cameras saw it there is the part itself
+            seen = observed[np.abs(observed @ parts.long_axis - grip_t) < 0.01]
+            if len(seen) >= 8:
+                grip = np.median(seen, axis=0)
+                where = f"{len(seen)} observed points"
         parts.candidates.append(PointCandidate("handle", "handle", grip, f"{why}: on the thin part, a quarter of "
-                                               "its length from the thick end", frozenset({"handle", "stick"})))
+                                               f"its length from the thick end (from {where})",
+                                               frozenset({"handle", "stick"})))
     else:
         why = (f"stick {100 * length:.1f} cm long; its ends look alike ({100 * th1:.1f} and {100 * th2:.1f} cm "
-               "thick)")
+               f"thick, {100 * h1:.1f} and {100 * h2:.1f} cm high)")
         parts.long_axis = axis
         for name, tip in (("tip_a", t1), ("tip_b", t2)):
             parts.candidates.append(PointCandidate("tip", name, tip, why, frozenset({"stick_end", "ends_alike"}),
                                                    None, flagged="ends alike: either may be meant"))
 
 
-def _thick_extent(s: np.ndarray, axis: np.ndarray, thin_thickness: float) -> float:
-    """How far from the thick extreme the cross-section stays clearly thicker than the thin end."""
+def _thick_extent(s: np.ndarray, axis: np.ndarray, cue: str, thin_value: float, thick_value: float) -> float:
+    """How far from the thick extreme the thick end runs: slices of the stick measured by the cue that told the
+    ends apart (height off the table, cross-section, surface) until the measure drops below halfway."""
     t = s @ axis
     other = np.array([-axis[1], axis[0], 0.0])
-    top = float(t.max())
+    top, zmin = float(t.max()), float(s[:, 2].min())
     step = 0.005
+    width = max(0.15 * float(np.ptp(t)), 0.01)  # the ends were measured over this band: compare like with like
+    half = 0.5 * (thin_value + thick_value)
     depth = step
     while depth < np.ptp(t):
         sl = s[(t <= top - depth + step) & (t > top - depth)]
-        if len(sl) >= 5 and max(np.ptp(sl @ other), np.ptp(sl[:, 2])) < 1.3 * thin_thickness:
-            return depth
+        if len(sl) >= 5:
+            if cue == "high":
+                value = float(np.percentile(sl[:, 2], 95) - zmin)
+            elif cue == "thick":
+                value = max(float(np.subtract(*np.percentile(v, [90, 10]))) for v in (sl @ other, sl[:, 2]))
+            else:
+                value = len(sl) * width / step
+            if value < half:
+                return depth
         depth += step
     return 0.5 * float(np.ptp(t))
 
@@ -242,6 +276,34 @@ def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray,
     return on_body, center, radius * px
 
 
+BOXY = 0.88  # a body whose footprint fills more of its minimum-area rectangle than this is a box (a disc: 0.79)
+
+
+def _boxy(points_xy: np.ndarray) -> tuple[bool, np.ndarray | None]:
+    """Whether the footprint is a box (filled rectangle), and its side directions when it is."""
+    if len(points_xy) < 10:
+        return False, None
+    hull = cv2.convexHull(points_xy.astype(np.float32))
+    (_, _), (w, h), angle = cv2.minAreaRect(points_xy.astype(np.float32))
+    area = float(cv2.contourArea(hull))
+    if w * h <= 0:
+        return False, None
+    a = np.radians(angle)
+    sides = np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])
+    return area / (w * h) > BOXY, sides
+
+
+def _snap_to_side(u: np.ndarray, sides: np.ndarray) -> np.ndarray:
+    """The box side normal (of four) closest to horizontal direction ``u``: a handle's face is a box side."""
+    options = [*sides, *(-sides)]
+    best = max(options, key=lambda d: float(d @ u[:2]))
+    return np.array([best[0], best[1], 0.0])
+
+
+def _index_of(items: list[PointCandidate], item: PointCandidate) -> int:
+    return next(i for i, x in enumerate(items) if x is item)  # by identity: candidates hold arrays
+
+
 def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.ndarray | None = None
                  ) -> np.ndarray:
     """Parts off the main body: handles (loops, bars) and spouts (rising outwards, tip high).
@@ -260,6 +322,8 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
     if len(body_pts) < 20:
         return in_part
     body_top = float(body_pts[:, 2].max())
+    boxy, sides = _boxy(body_pts[:, :2])  # a box carries handles, never a spout (a vessel is round)
+    parts.boxy = boxy
     found: list[PointCandidate] = []
     found_parts: list[tuple[float, float, bool]] = []  # median height, width, loop
     tips: list[np.ndarray] = []
@@ -285,6 +349,9 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         if float(np.ptp(pts[:, 2])) < 0.012 and float(pts[:, 2].max()) < 0.2 * body_top:
             continue  # a flat fringe at the foot (table points the reconstruction kept), not a part
         zspan = float(np.ptp(pts[:, 2]))
+        body_height = float(np.ptp(body_pts[:, 2]))
+        if zspan >= 0.9 * body_height and reach < min(0.04, 0.25 * zspan):
+            continue  # a wall or edge the reconstruction bulged out the body's full height: no part
         in_part[off_body[idx]] = True
         # rising: the outer third of the part (away from the body) sits higher than its inner third
         t_lo, t_hi = np.percentile(t, [33, 67])
@@ -312,15 +379,15 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
                   f"zpct={np.round(np.percentile(pts[:, 2], [5, 50, 95]), 3)} "
                   f"tip={np.round(tip_high, 3)} body_top={body_top:.3f} n={len(pts)}")
         # the part's outer end: a spout's mouth is high and short, a handle's outer bar runs down its height
-        outer_z, outer_span = float(outer[:, 2].mean()), float(np.ptp(outer[:, 2]))
+        outer_z, _outer_span = float(outer[:, 2].mean()), float(np.ptp(outer[:, 2]))
         found_parts.append((outer_z, width, loop))
         bases.append(f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, its outer end "
                      f"{100 * outer_z:.1f} cm high")
         grips.append(outer.mean(axis=0))
         reach_of.append(reach)
         tips.append(tip_high)
-        spout_like = outer_z > 0.6 * body_top and outer_span < 0.5 * max(zspan, 1e-3)
-        if (rise > max(0.01, 0.25 * zspan) or spout_like) and not loop and float(tip_high[2]) > 0.5 * body_top:
+        if (not boxy and rise > max(0.02, 0.25 * zspan) and not loop
+                and float(tip_high[2]) > 0.5 * body_top):
             why = (f"a part sticking {100 * reach:.1f} cm out of the body, rising outwards ({100 * rise:.1f} cm), "
                    f"its tip {100 * tip_high[2]:.1f} cm high: a spout")
             found.append(PointCandidate("tip", "spout_tip", tip_high, why, frozenset({"spout", "protrusion"}), u))
@@ -333,13 +400,14 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
                                         frozenset({"handle", "protrusion", "loop" if loop else "bar"}), u))
             reaches[len(found) - 1] = reach
     # two parts on opposite sides of a body (a teapot): the one whose outer end sits higher is the spout (its
-    # mouth is high up), the other the handle, unless only the spout-to-be encloses a loop
-    if len(found) == 2:
+    # mouth is high up), the other the handle
+    if len(found) == 2 and not boxy:  # vessels are round; two parts on a box's sides are handles or doors
         (zi, wi, li), (zj, wj, lj) = found_parts
         ni, nj = found[0].normal, found[1].normal
         if ni is not None and nj is not None and float(ni @ nj) < -0.5 and abs(zi - zj) >= 0.005:
             spout, handle_i = (0, 1) if zi > zj else (1, 0)
-            if not found_parts[spout][2]:
+            # (no loop test here: a square spout seen from the side encloses its bore)
+            if spout >= 0:
                 for k, kind in ((spout, "spout"), (handle_i, "handle")):
                     c = found[k]
                     side = "higher" if kind == "spout" else "lower"
@@ -352,10 +420,10 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
                         found[k] = PointCandidate("handle", "handle", grips[k], why,
                                                   frozenset({"handle", "protrusion", "bar"}), c.normal)
                         reaches[k] = reach_of[k]
-    # the largest of each kind keeps the plain name
+    # the part reaching furthest out keeps the plain name
     for kind_name in ("handle", "spout_tip"):
         same = [c for c in found if c.name == kind_name]
-        same.sort(key=lambda c: -np.linalg.norm(c.p[:2] - center))
+        same.sort(key=lambda c: -reach_of[_index_of(found, c)])
         for i, c in enumerate(same[1:], start=2):
             c.name = f"{kind_name}_{i}"
     parts.candidates.extend(found)
@@ -365,13 +433,15 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
     if handle is not None:
         front = handle.normal
         assert front is not None
+        if boxy and sides is not None:
+            front = _snap_to_side(front, sides)  # the handle's side of a box faces along a side's normal
         t = body_pts @ front
         face_pts = body_pts[t >= t.max() - 0.01]
         face = face_pts.mean(axis=0)
         face[2] = float(handle.p[2])
         parts.front = front
         parts.front_depth = float(np.ptp(t))
-        parts.handle_reach = reaches.get(found.index(handle))
+        parts.handle_reach = reaches.get(_index_of(found, handle), reach_of[_index_of(found, handle)])
         parts.protrusion_depth = _protrusion_depth(body_pts, front)
         parts.candidates.append(PointCandidate(
             "front_face", "front_face", face, f"the body's face on the side that carries the handle "
@@ -513,6 +583,33 @@ def _without_skirt(s: np.ndarray) -> np.ndarray:
     return s[keep] if keep.sum() >= 0.5 * len(s) else s
 
 
+def _handle_from_observed(parts: ObjectParts, seen: np.ndarray, short: float) -> None:
+    """When the mesh shows no handle, look for one in what the cameras saw: a completed mesh may close an
+    unseen face right where a handle stands (a cabinet seen from behind shows only its handle's top)."""
+    alt = ObjectParts(samples=seen, extents=np.ptp(seen, axis=0))
+    _protrusions(alt, seen, short)
+    handle = alt.get("handle")
+    if handle is None:
+        return
+    handle.why = f"{handle.why} (found in the observed points only)"
+    handle.tags = handle.tags | {"observed"}
+    # a mesh part on the handle's side that was read as something else gives way to what the cameras saw
+    assert handle.normal is not None
+    parts.candidates[:] = [c for c in parts.candidates if not (c.kind == "tip" and "spout" in c.tags and
+                                                             c.normal is not None and float(c.normal @ handle.normal)
+                                                             > np.cos(np.radians(SIDE_DEG)))]
+    parts.candidates.append(handle)
+    spout = alt.get("spout_tip")
+    if spout is not None and not any(c.name == "spout_tip" for c in parts.candidates):
+        spout.why = f"{spout.why} (found in the observed points only)"
+        parts.candidates.append(spout)
+    face = alt.get("front_face")
+    if face is not None:
+        parts.candidates.append(face)
+        parts.front, parts.front_depth = alt.front, alt.front_depth
+        parts.protrusion_depth, parts.handle_reach = alt.protrusion_depth, alt.handle_reach
+
+
 def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | None, seed: int = 0,
                  observed: np.ndarray | None = None) -> ObjectParts:
     """Candidates of one object from its canonical mesh (vertices in the canonical frame); ``observed`` are
@@ -543,10 +640,15 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     long_i = int(np.argmax(extents[:2]))
     short = float(min(extents[0], extents[1]))
     body = s
-    if extents[long_i] >= ELONGATED * max(short, 1e-4):
-        _stick(parts, s, horizontal[long_i])
+    ratio = float(extents[long_i]) / max(short, 1e-4)
+    flat = float(extents[2]) <= FLAT * short  # a lying stick is flat; a reconstruction may widen it, not raise it
+    if ratio >= ELONGATED or (ratio >= ELONGATED_FLAT and flat):
+        _stick(parts, s, horizontal[long_i], None if observed is None else _without_skirt(np.asarray(observed)))
     else:
-        in_part = _protrusions(parts, s, short, None if observed is None else _without_skirt(np.asarray(observed)))
+        seen = None if observed is None else _without_skirt(np.asarray(observed, float))
+        in_part = _protrusions(parts, s, short, seen)
+        if not any("handle" in c.tags for c in parts.candidates) and seen is not None and len(seen) >= 200:
+            _handle_from_observed(parts, seen, short)
         if (~in_part).sum() >= 0.5 * len(s):
             body = s[~in_part]  # a spout rising above the rim must not move the opening or the top
         _top_part(parts, body)
@@ -554,7 +656,7 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     body_hi = float(body[:, 2].max())
     top = body[body[:, 2] >= body_hi - TOP_BAND]
     tc = top.mean(axis=0)
-    C.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], body_hi]),
+    parts.candidates.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], body_hi]),
                             "centre of the body's highest surface", normal=np.array([0.0, 0.0, 1.0])))
     if open_top or (open_top is None and _looks_open(body)):
         _opening(parts, body)
