@@ -583,6 +583,28 @@ def _without_skirt(s: np.ndarray) -> np.ndarray:
     return s[keep] if keep.sum() >= 0.5 * len(s) else s
 
 
+PART_SECTOR_DEG = 35.0  # the body's top is sought away from the sides where its parts leave it
+
+
+def _away_from_parts(body: np.ndarray, parts: ObjectParts) -> np.ndarray:
+    """Body samples outside the azimuth sectors of its handles and spouts: a spout's root rises above the rim
+    on the body's wall, so the rim, the top and the opening are read on the other sides."""
+    dirs = [c.normal[:2] / np.linalg.norm(c.normal[:2]) for c in parts.candidates
+            if c.kind in ("handle", "tip") and c.normal is not None and "stick" not in c.tags
+            and np.linalg.norm(c.normal[:2]) > 1e-6]
+    if not dirs:
+        return body
+    centre = 0.5 * (body[:, :2].min(axis=0) + body[:, :2].max(axis=0))
+    d = body[:, :2] - centre
+    n = np.linalg.norm(d, axis=1)
+    keep = np.ones(len(body), bool)
+    far = n > 1e-6
+    for u in dirs:
+        cos = np.where(far, (d @ u) / np.maximum(n, 1e-9), -1.0)
+        keep &= cos < np.cos(np.radians(PART_SECTOR_DEG))
+    return body[keep] if keep.sum() >= 0.3 * len(body) else body
+
+
 def _handle_from_observed(parts: ObjectParts, seen: np.ndarray, short: float) -> None:
     """When the mesh shows no handle, look for one in what the cameras saw: a completed mesh may close an
     unseen face right where a handle stands (a cabinet seen from behind shows only its handle's top)."""
@@ -651,16 +673,35 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
             _handle_from_observed(parts, seen, short)
         if (~in_part).sum() >= 0.5 * len(s):
             body = s[~in_part]  # a spout rising above the rim must not move the opening or the top
+        body = _away_from_parts(body, parts)
         _top_part(parts, body)
         _panel(parts, s)
-    body_hi = float(body[:, 2].max())
-    top = body[body[:, 2] >= body_hi - TOP_BAND]
-    tc = top.mean(axis=0)
+    body_hi, tc, how = _top_of(body, s, short)
     parts.candidates.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], body_hi]),
-                            "centre of the body's highest surface", normal=np.array([0.0, 0.0, 1.0])))
+                            f"centre of the body's highest surface{how}", normal=np.array([0.0, 0.0, 1.0])))
     if open_top or (open_top is None and _looks_open(body)):
-        _opening(parts, body)
+        _opening(parts, body, tc if how else None)
     return parts
+
+
+def _top_of(body: np.ndarray, s: np.ndarray, short: float) -> tuple[float, np.ndarray, str]:
+    """Height and centre of the body's top. A top band far off the body's axis is a part's root that rose
+    above the rim (a spout seen only in part): then the axis of the body's footprint gives the centre and the
+    band's height comes from the samples around that axis."""
+    hi = float(body[:, 2].max())
+    band = body[body[:, 2] >= hi - TOP_BAND]
+    centre = band[:, :2].mean(axis=0)
+    if len(s) < 50 or float(np.ptp(s[:, 2])) < 0.03:
+        return hi, centre, ""
+    _, axis_xy, _ = _body(s, short, np.ptp(s, axis=0))
+    radius = 0.5 * float(short)
+    if float(np.linalg.norm(centre - axis_xy)) <= 0.35 * radius:
+        return hi, centre, ""
+    near = body[np.linalg.norm(body[:, :2] - axis_xy, axis=1) <= 0.9 * radius]
+    if len(near) < 20:
+        return hi, centre, ""
+    top = float(np.percentile(near[:, 2], 98))
+    return top, axis_xy, " (on the footprint's axis: the highest band lay off it, on a part's root)"
 
 
 def _looks_open(s: np.ndarray) -> bool:
@@ -676,11 +717,15 @@ def _looks_open(s: np.ndarray) -> bool:
     return float(inner[:, 2].max()) < hi - 0.3 * height
 
 
-def _opening(parts: ObjectParts, s: np.ndarray) -> None:
-    """The centre of a top opening and four rim points."""
-    hi = float(s[:, 2].max())
+def _opening(parts: ObjectParts, s: np.ndarray, centre: np.ndarray | None = None) -> None:
+    """The centre of a top opening and four rim points (``centre``: the body's axis, when its top band lay
+    off it)."""
+    top = parts.get("top_center")
+    hi = float(top.p[2]) if top is not None else float(s[:, 2].max())
     rim = s[s[:, 2] >= hi - TOP_BAND]
-    c = rim[:, :2].mean(axis=0)
+    if len(rim) < 5:
+        rim = s[s[:, 2] >= float(s[:, 2].max()) - TOP_BAND]
+    c = rim[:, :2].mean(axis=0) if centre is None else np.asarray(centre, float)
     r = float(np.median(np.linalg.norm(rim[:, :2] - c, axis=1)))
     why = f"an opening {100 * 2 * r:.1f} cm across at the top ({100 * hi:.1f} cm high)"
     parts.candidates.append(PointCandidate("opening_center", "opening_center", np.array([c[0], c[1], hi]), why,

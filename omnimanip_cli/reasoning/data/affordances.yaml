@@ -93,7 +93,7 @@ constraints:
   fit:
     - {kind: point_to_point, distance: [0.004, 0.01], along: passive_direction, angle: [0.0, 10.0]}
   insert:
-    - {kind: axis_alignment, distance: [-0.03, 0.015], along: passive_direction, angle: [0.0, 15.0],
+    - {kind: axis_alignment, distance: [-0.02, 0.015], along: passive_direction, angle: [0.0, 15.0],
        active_direction: from_point}
   pour:
     - {kind: point_to_point, distance: [0.04, 0.02], along: passive_direction, angle: [120.0, 12.0]}
