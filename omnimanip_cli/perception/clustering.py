@@ -96,6 +96,23 @@ def split_stacked(points: np.ndarray, colors: np.ndarray, heights: np.ndarray, x
     return [np.arange(len(points))]
 
 
+def gap_hidden(pa: np.ndarray, tree_b: cKDTree, pb: np.ndarray, seen_free, *, max_gap: float,
+               max_free_share: float = 0.15, pairs_per_gap: int = 24, samples: int = 6) -> bool:
+    """Whether points ``pa`` come within ``max_gap`` of ``pb`` (``tree_b`` its KD-tree) with the space
+    between their closest pairs seen through by no camera (at most ``max_free_share`` of its samples)."""
+    if len(pa) > 300:
+        pa = pa[np.random.default_rng(0).choice(len(pa), 300, replace=False)]
+    d, j = tree_b.query(pa, distance_upper_bound=max_gap)
+    hit = np.isfinite(d)
+    if not hit.any():
+        return False
+    order = np.argsort(d[hit])[:pairs_per_gap]
+    p0, p1 = pa[hit][order], pb[j[hit][order]]
+    t = np.linspace(0.0, 1.0, samples + 2)[1:-1]
+    between = (p0[:, None, :] + t[None, :, None] * (p1 - p0)[:, None, :]).reshape(-1, 3)
+    return float(np.mean(seen_free(between))) <= max_free_share
+
+
 def merge_through_unseen(points: np.ndarray, colors: np.ndarray, groups: list[np.ndarray],
                          seen_free, *, max_gap: float, max_chroma_step: float = 0.06,
                          max_free_share: float = 0.15, min_points: int = 8, pairs_per_gap: int = 24,
@@ -122,26 +139,104 @@ def merge_through_unseen(points: np.ndarray, colors: np.ndarray, groups: list[np
             k = parent[k]
         return k
 
-    rng = np.random.default_rng(0)
     for ai, a in enumerate(big):
         for b in big[ai + 1:]:
             if root(a) == root(b) or np.linalg.norm(chromas[a] - chromas[b]) > max_chroma_step:
                 continue
             small, other = (a, b) if len(groups[a]) <= len(groups[b]) else (b, a)
-            pa = points[groups[small]]
-            if len(pa) > 300:
-                pa = pa[rng.choice(len(pa), 300, replace=False)]
-            d, j = trees[other].query(pa, distance_upper_bound=max_gap)
-            hit = np.isfinite(d)
-            if not hit.any():
-                continue
-            order = np.argsort(d[hit])[:pairs_per_gap]
-            p0, p1 = pa[hit][order], points[groups[other]][j[hit][order]]
-            t = np.linspace(0.0, 1.0, samples + 2)[1:-1]
-            between = (p0[:, None, :] + t[None, :, None] * (p1 - p0)[:, None, :]).reshape(-1, 3)
-            if float(np.mean(seen_free(between))) <= max_free_share:
+            if gap_hidden(points[groups[small]], trees[other], points[groups[other]], seen_free, max_gap=max_gap,
+                          max_free_share=max_free_share, pairs_per_gap=pairs_per_gap, samples=samples):
                 parent[root(b)] = root(a)
     merged: dict[int, list[np.ndarray]] = {}
     for k, g in enumerate(groups):
         merged.setdefault(root(k), []).append(g)
     return [np.concatenate(v) for v in merged.values()]
+
+
+def _normals(points: np.ndarray, radius: float) -> np.ndarray:
+    import open3d as o3d
+
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=20))
+    return np.asarray(pcd.normals)
+
+
+def upright_planes(points: np.ndarray, *, distance: float, min_length: float, up: np.ndarray | None = None,
+                   max_planes: int = 4, iterations: int = 300, seed: int = 0) -> np.ndarray:
+    """Points on large upright planes (a wall, a shelf's back, a board): RANSAC planes whose normal is
+    within 20 deg of horizontal and whose inliers run at least ``min_length`` along them."""
+    import open3d as o3d
+
+    up = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, float)
+    on_plane = np.zeros(len(points), bool)
+    rest = np.arange(len(points))
+    o3d.utility.random.seed(seed)
+    for _ in range(max_planes):
+        if len(rest) < 50:
+            break
+        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points[rest]))
+        model, inl = pcd.segment_plane(distance_threshold=distance, ransac_n=3, num_iterations=iterations)
+        inl = np.asarray(inl, np.int64)
+        if len(inl) < 50:
+            break
+        n = np.asarray(model[:3]) / np.linalg.norm(model[:3])
+        p = points[rest[inl]]
+        along = np.cross(n, up)
+        length = float(np.ptp(p @ along)) if np.linalg.norm(along) > 1e-6 else 0.0
+        if abs(n @ up) < np.sin(np.radians(20.0)) and length >= min_length:
+            on_plane[rest[inl]] = True
+        rest = np.delete(rest, inl)
+    return on_plane
+
+
+def split_by_colour_and_normals(points: np.ndarray, colors: np.ndarray, eps: float, min_points: int,
+                                max_extent: float, *, colour_step: float = 0.05, crease_deg: float = 50.0
+                                ) -> list[np.ndarray]:
+    """Split a cluster larger than ``max_extent`` (an object against a wall, a rim, a board): first into
+    colour components, then, for a piece still too large, off the large upright planes in it, then at
+    normal creases (edges between surfaces meeting at more than ``crease_deg``). Pieces within the limit
+    are clustered again in space; a piece that no step brings within the limit comes back as it is (the
+    caller skips it). Small fragments join the nearest piece they touch. Index arrays into ``points``."""
+
+    def spatial(idx: np.ndarray) -> list[np.ndarray]:
+        return [idx[c.indices] for c in euclidean_clusters(points[idx], eps)]
+
+    def by_labels(idx: np.ndarray, labels: np.ndarray) -> list[np.ndarray]:
+        return [idx[labels == k] for k in np.unique(labels)]
+
+    def fits(idx: np.ndarray) -> bool:
+        return float(np.max(points[idx].max(axis=0) - points[idx].min(axis=0))) <= max_extent
+
+    all_idx = np.arange(len(points))
+    pieces = [q for p in by_labels(all_idx, colour_components(points, colors, eps, colour_step)) for q in spatial(p)]
+    out: list[np.ndarray] = []
+    for piece in pieces:
+        if len(piece) < min_points or fits(piece):
+            out.append(piece)
+            continue
+        wall = upright_planes(points[piece], distance=0.006, min_length=max_extent)
+        sub = [piece[wall]] if wall.any() else []
+        sub += spatial(piece[~wall]) if (~wall).any() else []
+        for s in sub:
+            if len(s) >= min_points and not fits(s):
+                n = _normals(points[s], 2 * eps)
+                pairs = cKDTree(points[s]).query_pairs(eps, output_type="ndarray")
+                if len(pairs):
+                    cos = np.abs(np.einsum("ij,ij->i", n[pairs[:, 0]], n[pairs[:, 1]]))
+                    pairs = pairs[cos >= np.cos(np.radians(crease_deg))]
+                graph = coo_matrix((np.ones(len(pairs), np.int8), (pairs[:, 0], pairs[:, 1])), shape=(len(s), len(s)))
+                out += by_labels(s, connected_components(graph, directed=False)[1])
+            else:
+                out.append(s)
+    big = [p for p in out if len(p) >= min_points]
+    small = [p for p in out if len(p) < min_points]
+    if not big:
+        return [all_idx]
+    if small:  # fragments (shading, a crease line) join the big piece they touch, else are left out
+        trees = [cKDTree(points[b]) for b in big]
+        for frag in small:
+            d = [float(t.query(points[frag], distance_upper_bound=eps)[0].min()) for t in trees]
+            k = int(np.argmin(d))
+            if np.isfinite(d[k]):
+                big[k] = np.concatenate([big[k], frag])
+    return big

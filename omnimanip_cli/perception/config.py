@@ -28,9 +28,29 @@ class GeometricSegmentParams(_Section):
     min_points: int = Field(30, ge=1, description="clusters with fewer points are skipped and listed")
     max_extent: float = Field(0.6, gt=0, description="clusters larger than this (robot arm, background) are "
                               "skipped, m")
-    workspace_min: list[float] | None = Field([0.2, -1.0, -0.5], description="world-frame box the objects "
-                                              "stand in (robot base at the origin stays out); null: no box")
-    workspace_max: list[float] | None = Field([1.6, 1.0, 1.0], description="upper corner of that box")
+    workspace_min: list[float] | None = Field(None, description="optional world-frame box the objects stand "
+                                              "in, lower corner (null: no box; the support plane bounds them)")
+    workspace_max: list[float] | None = Field(None, description="upper corner of that box")
+    workspace_from_plane: bool = Field(True, description="objects stand on the support plane's region: what "
+                                       "stands beyond its seen edge, and structures reaching from there across "
+                                       "its border (walls, rims, a robot pedestal), are removed before clustering")
+    border_margin: float = Field(0.01, ge=0, description="a footprint this far outside the support region "
+                                 "is beyond it, m")
+    border_band: float = Field(0.03, ge=0, description="a structure reaching beyond the region's edge is "
+                               "removed this far inside its border too (a wall's inner face), m")
+    absent_reach: float = Field(0.3, gt=0, description="beyond the region means within this of a place "
+                                "where a camera saw the plane absent (the table's edge seen), m")
+    height_cap_margin: float = Field(0.02, ge=0, description="points this close below max_height mark a "
+                                     "structure that rises above it (a robot's links): never an object, m")
+    height_cap_band: float = Field(0.4, ge=0, description="points up to this far above max_height show what a "
+                                   "cluster reaching the limit connects to (an arm's links above its gripper), m")
+    exclude_robot: bool = Field(True, description="remove a robot in view: the parts of a cluster that reach the "
+                                "height limit, float into the view from the image border or from beyond the "
+                                "plane's edge, or rise out of view, with the small floating parts on them")
+    robot_part_size: float = Field(0.12, gt=0, description="floating parts touching the robot no larger than "
+                                   "this (fingers, pads) are the robot's; larger ones are objects it touches, m")
+    keep_floating: bool = Field(True, description="keep a floating cluster that is no robot part (a held or "
+                                "hanging object, a marker), flagged; False skips it")
     max_float_height: float = Field(0.03, gt=0, description="a cluster whose lowest point is higher than this "
                                     "above the plane does not stand on it (gripper, arm) and is skipped, m")
     hidden_support_max_free: float = Field(0.4, ge=0, le=1, description="a floating cluster stands on the "

@@ -9,13 +9,20 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.protocol import CameraFrame
-from omnimanip_cli.perception.clustering import euclidean_clusters, merge_through_unseen, split_stacked
+from omnimanip_cli.perception.clustering import (
+    euclidean_clusters,
+    gap_hidden,
+    merge_through_unseen,
+    split_by_colour_and_normals,
+    split_stacked,
+)
 from omnimanip_cli.perception.config import GeometricSegmentParams
 from omnimanip_cli.perception.descriptors import ShapeDescriptors, color_name, robust_color, shape_descriptors
 from omnimanip_cli.perception.errors import NothingOnPlaneError
 from omnimanip_cli.perception.masks import label_image
-from omnimanip_cli.perception.plane import Plane, fit_support_plane
+from omnimanip_cli.perception.plane import Plane, fit_support_plane, support_region
 from omnimanip_cli.perception.pointcloud import FusedCloud, camera_cloud, fuse, voxel_downsample
+from omnimanip_cli.perception.workspace import border_structures, in_box
 
 
 @dataclass
@@ -177,11 +184,130 @@ def _touches_border(pixels: np.ndarray, size: tuple[int, int], margin: int = 2) 
     return bool(np.any((u < margin) | (u >= w - margin) | (v < margin) | (v >= h - margin)))
 
 
+@dataclass
+class _Cloud:
+    """The downsampled fused cloud segment works on, with what each point is."""
+
+    points: np.ndarray
+    colors: np.ndarray
+    camera_index: np.ndarray
+    pixels: np.ndarray
+    heights: np.ndarray
+    at_border: np.ndarray  # on its camera's image border
+    leaves_up: np.ndarray  # on the border, and a step up from it leaves the image
+    on_region: np.ndarray | None = None  # m: footprint inside the support region's border (< 0 outside)
+    to_absent: np.ndarray | None = None  # m: footprint to where a camera saw the plane absent
+
+
+def _robot_marks(cloud: _Cloud, removed: np.ndarray, params: GeometricSegmentParams) -> tuple[np.ndarray, np.ndarray]:
+    """(near_removed, capped) per point: elevated points next to what was removed beyond the plane's edge;
+    points at the height limit or next to points above it (within ``height_cap_band`` over it)."""
+    from omnimanip_cli.perception.robot import near
+
+    h = cloud.heights
+    elevated = h > params.max_float_height
+    next_to_removed = np.zeros(len(h), bool)
+    if removed.any():
+        next_to_removed[elevated] = near(cloud.points[elevated], cloud.points[removed & elevated],
+                                         params.cluster_eps)
+    capped = h >= params.max_height - params.height_cap_margin
+    high = (h >= params.max_height) & (h < params.max_height + params.height_cap_band)
+    if high.any():  # next to what goes on above the limit: the arm's links over the gripper
+        low_enough = ~capped & elevated
+        capped[low_enough] = near(cloud.points[low_enough], cloud.points[high], params.cluster_eps)
+    return next_to_removed, capped
+
+
+def robot_part(points: np.ndarray, colors: np.ndarray, robot_tree: cKDTree, robot_pts: np.ndarray,
+               robot_colors: np.ndarray, seen_free, params: GeometricSegmentParams, small_counts: bool = True) -> bool:
+    """A part that belongs to the robot seen elsewhere: within ``merge_gap`` of it with the gap seen
+    through by no camera, and of its colour, or (``small_counts``: a floating part) no larger than a
+    finger (``robot_part_size``) or a sliver (fewer than ten times ``min_points``)."""
+    from omnimanip_cli.perception.clustering import chroma
+
+    if not gap_hidden(points, robot_tree, robot_pts, seen_free, max_gap=max(params.merge_gap, params.cluster_eps)):
+        return False
+    if small_counts and (_extent(points) <= params.robot_part_size or len(points) < 10 * params.min_points):
+        return True  # a finger, or a sliver of the arm the colour split left over
+    _, j = robot_tree.query(points, distance_upper_bound=params.merge_gap)
+    near = robot_colors[j[j < len(robot_pts)]]
+    return len(near) > 0 and bool(np.linalg.norm(chroma(colors).mean(axis=0) - chroma(near).mean(axis=0)) <= 0.06)
+
+
+def _parts_of(idx: np.ndarray, cloud: _Cloud, plane: Plane, frames: Sequence[CameraFrame], seeds: np.ndarray,
+              capped: np.ndarray, params: GeometricSegmentParams, skipped: list[str], robot: list[np.ndarray]
+              ) -> list[np.ndarray]:
+    """A cluster less its robot points, clustered again; split from the support it stands on."""
+    from omnimanip_cli.perception.robot import split_robot
+
+    if params.exclude_robot:
+        at_border = cloud.at_border[idx]
+        low = float(cloud.heights[idx].min())
+        if low > params.max_float_height and at_border.any() and column_seen_free(
+                cloud.points[idx], plane, frames, low=low,
+                min_height=params.min_height) <= params.hidden_support_max_free:
+            at_border = np.zeros_like(at_border)  # a top on hidden support (a cabinet from above) is no arm
+        mine = split_robot(cloud.points[idx], cloud.colors[idx], cloud.heights[idx], cloud.camera_index[idx],
+                           seeds[idx], capped[idx], at_border, cloud.leaves_up[idx], plane.normal,
+                           eps=params.cluster_eps, max_float_height=params.max_float_height,
+                           part_size=params.robot_part_size)
+        if mine.any():
+            robot.append(idx[mine])
+            rest = idx[~mine]
+            groups = [rest[c.indices] for c in euclidean_clusters(cloud.points[rest], params.cluster_eps)]
+        else:
+            groups = [idx]
+    else:
+        groups = [idx]
+    parts: list[np.ndarray] = []
+    T = plane.frame()
+    for g in groups:
+        if params.split_stacked and len(g) >= 2 * params.min_points:
+            xy = (cloud.points[g] - T[:3, 3]) @ T[:3, :2]
+            parts += [g[p] for p in split_stacked(cloud.points[g], cloud.colors[g], cloud.heights[g], xy,
+                                                  params.cluster_eps, params.min_points)]
+        else:
+            parts.append(g)
+    out: list[np.ndarray] = []
+    for p in parts:
+        out += _split_oversized(p, cloud, params)
+    return out
+
+
+def _off_region(idx: np.ndarray, cloud: _Cloud, params: GeometricSegmentParams, share: float = 0.8) -> str | None:
+    """Why a part standing on the plane is no object on the table: its footprint lies beyond the support
+    region (a wall piece seen at a grazing angle past the table's edge)."""
+    if cloud.on_region is None or len(idx) < params.min_points:
+        return None
+    out = float(np.mean((cloud.on_region[idx] < -params.border_margin) & (cloud.to_absent[idx] < params.absent_reach)))
+    if out < share:
+        return None
+    where = np.round(cloud.points[idx].mean(axis=0), 3).tolist()
+    return (f"cluster of {len(idx)} points at {where}: {out:.0%} of its footprint lies beyond the support "
+            "plane's seen edge (a wall or rim past the table's edge)")
+
+
+def _extent(points: np.ndarray) -> float:
+    return float(np.max(points.max(axis=0) - points.min(axis=0))) if len(points) else 0.0
+
+
+def _split_oversized(idx: np.ndarray, cloud: _Cloud, params: GeometricSegmentParams) -> list[np.ndarray]:
+    """A part larger than ``max_extent`` split by colour, then at upright planes and normal creases
+    (:func:`split_by_colour_and_normals`), before it is skipped; parts within the limit come back as they are."""
+    if len(idx) < params.min_points or _extent(cloud.points[idx]) <= params.max_extent:
+        return [idx]
+    pieces = split_by_colour_and_normals(cloud.points[idx], cloud.colors[idx], params.cluster_eps,
+                                         params.min_points, params.max_extent)
+    return [idx[p] for p in pieces]
+
+
 def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams) -> SceneSegmentation:
     """Instances standing on the support plane, with a label image per camera.
 
     Raises NoSupportPlaneError or NothingOnPlaneError when the capture holds neither.
     """
+    from omnimanip_cli.perception.robot import border_pixels, upward_out_of_view
+
     fused = fuse(frames)
     ds = voxel_downsample(fused.points, params.voxel_size)
     pts = fused.points[ds]
@@ -189,72 +315,105 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
                               up_prior=None if params.up_prior is None else np.asarray(params.up_prior),
                               up_tolerance_deg=params.up_tolerance_deg)
     h = plane.height(pts)
-    inside = np.ones(len(pts), bool)
-    if params.workspace_min is not None:
-        inside &= np.all(pts >= np.asarray(params.workspace_min), axis=1)
-    if params.workspace_max is not None:
-        inside &= np.all(pts <= np.asarray(params.workspace_max), axis=1)
-    candidate = np.flatnonzero((h > params.min_height) & (h < params.max_height) & inside)
+    at_border = border_pixels(fused.camera_index[ds], fused.pixels[ds], frames)
+    cloud = _Cloud(pts, fused.colors[ds], fused.camera_index[ds], fused.pixels[ds], h, at_border,
+                   upward_out_of_view(pts, fused.camera_index[ds], at_border, frames, plane.normal))
+    inside = in_box(pts, params.workspace_min, params.workspace_max)
+    above = (h > params.min_height) & (h < params.max_height) & inside
+    low = (h > params.mask_min_height) & (h <= params.min_height) & inside
     skipped: list[str] = []
+    removed = np.zeros(len(pts), bool)
+    if params.workspace_from_plane:
+        region = support_region(plane, pts, distance=params.plane_distance,
+                                seen_through=surely_seen_through(frames, params.merge_margin))
+        ws = border_structures(pts, above, region, margin=params.border_margin, band=params.border_band,
+                               absent_reach=params.absent_reach, max_extent=params.max_extent,
+                               eps=params.cluster_eps, min_points=params.min_points)
+        removed = above & ~ws.candidate
+        above, skipped = ws.candidate, ws.skipped
+        cloud.on_region, cloud.to_absent = region.signed_distance(pts), region.distance_to_absent(pts)
+        low &= cloud.on_region >= params.border_band  # a wall's foot is not an object's
+    seeds, capped = _robot_marks(cloud, removed, params)
+    candidate = np.flatnonzero(above)
     kept: list[np.ndarray] = []
     floating: list[np.ndarray] = []
+    robot: list[np.ndarray] = []  # index arrays of the robot's parts
     cut_by_border: set[int] = set()  # indices into kept
     sizes = [(f.height, f.width) for f in frames]
-    groups = [c.indices for c in euclidean_clusters(pts[candidate], params.cluster_eps)]
+    groups = [candidate[c.indices] for c in euclidean_clusters(pts[candidate], params.cluster_eps)]
     if params.merge_gap > 0:
-        groups = merge_through_unseen(pts[candidate], fused.colors[ds][candidate], groups,
+        merged = merge_through_unseen(pts[candidate], cloud.colors[candidate],
+                                      [np.searchsorted(candidate, g) for g in groups],
                                       surely_seen_through(frames, params.merge_margin), max_gap=params.merge_gap)
-    for group in groups:
-        idx = candidate[group]
-        parts = [idx]
-        if params.split_stacked and len(idx) >= 2 * params.min_points:
-            xy = (pts[idx] - plane.frame()[:3, 3]) @ plane.frame()[:3, :2]
-            parts = [idx[p] for p in split_stacked(pts[idx], fused.colors[ds][idx], h[idx], xy,
-                                                   params.cluster_eps, params.min_points)]
-        for part in parts:
-            if len(part) >= params.min_points and float(h[part].min()) > params.max_float_height:
-                floating.append(part)
-                continue
-            reason = skip_reason(pts[part], h[part], fused.camera_index[ds][part], fused.pixels[ds][part],
-                                 sizes, params)
-            if reason:
-                skipped.append(reason)
-                continue
-            # an object standing on the plane but running off every image (a cabinet near the view's edge)
-            # is still an object: kept, and flagged as partly out of view
-            if cut_in_every_camera(fused.camera_index[ds][part], fused.pixels[ds][part], sizes):
-                cut_by_border.add(len(kept))
-            kept.append(pts[part])
-    for part in floating:  # an open drawer or a lid seen apart from its body joins it; a gripper does not
-        host = nearest_cluster(pts[part], kept, params.attach_distance)
-        if host is not None:
-            kept[host] = np.concatenate([kept[host], pts[part]])
+        groups = [candidate[g] for g in merged]
+    parts = [part for group in groups
+             for part in _parts_of(group, cloud, plane, frames, seeds, capped, params, skipped, robot)]
+    seen_free = surely_seen_through(frames, params.merge_margin)
+    robot_idx = np.concatenate(robot) if robot else np.zeros(0, np.int64)
+    robot_pts, robot_colors = pts[robot_idx], cloud.colors[robot_idx]
+    robot_tree = cKDTree(robot_pts) if len(robot_pts) else None
+    for part in parts:
+        floats = float(h[part].min()) > params.max_float_height
+        if robot_tree is not None and robot_part(pts[part], cloud.colors[part], robot_tree, robot_pts,
+                                                 robot_colors, seen_free, params, small_counts=floats):
+            robot.append(part)  # connected to the arm: its base column below the links, a finger
             continue
-        args = (pts[part], h[part], fused.camera_index[ds][part], fused.pixels[ds][part], sizes)
+        if len(part) >= params.min_points and floats:
+            floating.append(part)
+            continue
+        reason = skip_reason(pts[part], h[part], cloud.camera_index[part], cloud.pixels[part], sizes, params)
+        reason = reason or _off_region(part, cloud, params)
+        if reason:
+            skipped.append(reason)
+            continue
+        # an object standing on the plane but running off every image (a cabinet near the view's edge)
+        # is still an object: kept, and flagged as partly out of view
+        if cut_in_every_camera(cloud.camera_index[part], cloud.pixels[part], sizes):
+            cut_by_border.add(len(kept))
+        kept.append(part)
+    floated: dict[int, float] = {}  # index into kept -> height above the plane of a floating object
+    for part in floating:
+        # an open drawer or a lid seen apart from its body joins it, when no camera saw through the gap
+        host = nearest_cluster(pts[part], [pts[k] for k in kept], params.attach_distance)
+        if host is not None and gap_hidden(pts[part], cKDTree(pts[kept[host]]), pts[kept[host]], seen_free,
+                                           max_gap=params.attach_distance):
+            kept[host] = np.concatenate([kept[host], part])
+            continue
+        args = (pts[part], h[part], cloud.camera_index[part], cloud.pixels[part], sizes)
         free = column_seen_free(pts[part], plane, frames, low=float(h[part].min()), min_height=params.min_height)
+        lenient = params.model_copy(update={"max_float_height": float("inf"), "drop_cut_by_border": False})
         if free <= params.hidden_support_max_free:  # seen from above only: its lower part is hidden, not absent
             # a top that stands on hidden support inside the workspace is no robot base: one too large
             # for the view (a cabinet from straight above) is kept, flagged as partly out of view
-            lenient = params.model_copy(update={"max_float_height": float("inf"), "drop_cut_by_border": False})
             reason = skip_reason(*args, lenient)
             if reason is None:
                 if cut_in_every_camera(args[2], args[3], sizes):
                     cut_by_border.add(len(kept))
-                kept.append(pts[part])
+                kept.append(part)
+                continue
+        elif params.keep_floating:  # no robot part: a held or hanging object, or a marker
+            reason = skip_reason(*args, lenient)
+            if reason is None:
+                floated[len(kept)] = float(h[part].min())
+                kept.append(part)
                 continue
         else:
             reason = skip_reason(*args, params)
         skipped.append((reason or f"floating cluster of {len(part)} points") + f" ({free:.0%} of the space below "
                        "it seen through)")
+    if robot:
+        r = pts[np.concatenate(robot)]
+        skipped.append(f"robot: {len(r)} points in {len(robot)} part(s) around {np.round(r.mean(axis=0), 3).tolist()}"
+                       f", {np.round(r.max(axis=0) - r.min(axis=0), 2).tolist()} m across (reaches the height limit, "
+                       "into the view from the image border or from beyond the plane's edge, or rises out of view)")
     if not kept:
         raise NothingOnPlaneError(
             f"nothing stands on the support plane (plane with {plane.inliers} points; "
             f"{len(candidate)} points above it, {len(skipped)} clusters skipped"
             + (f": {skipped[0]}" if skipped else "") + ")")
-    instance_points = np.concatenate(kept)
+    instance_points = np.concatenate([pts[k] for k in kept])
     instance_ids = np.concatenate([np.full(len(m), i + 1, np.int32) for i, m in enumerate(kept)])
-    low = pts[(h > params.mask_min_height) & (h <= params.min_height) & inside]
-    instance_points, instance_ids = grow_into(instance_points, instance_ids, low, params.cluster_eps)
+    instance_points, instance_ids = grow_into(instance_points, instance_ids, pts[low], params.cluster_eps)
     labels: dict[str, np.ndarray] = {}
     for frame in frames:
         labels[frame.name] = label_image(camera_cloud(frame), (frame.height, frame.width), plane, instance_points,
@@ -268,6 +427,9 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         if max(pixels.values()) < params.min_mask_pixels:
             inst.flagged = (f"seen by at most {max(pixels.values())} pixels in any camera "
                             f"(min_mask_pixels={params.min_mask_pixels})")
+        elif iid - 1 in floated:
+            inst.flagged = (f"floats {floated[iid - 1]:.3f} m above the plane with the space below it seen through: "
+                            "a held or hanging object, or a marker")
         elif iid - 1 in cut_by_border:
             inst.flagged = "cut by the image border in every camera that sees it: partly out of view"
         instances.append(inst)

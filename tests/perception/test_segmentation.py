@@ -47,13 +47,19 @@ def test_a_box_seen_only_from_above_still_stands_on_the_plane():
     assert seg.instances[0].shape.height > 0.18
 
 
-def test_a_plate_floating_over_a_visible_table_is_skipped():
+def test_a_plate_floating_over_a_visible_table_is_flagged_or_skipped():
+    # no robot part (it neither reaches in from a border nor rises to the height limit): a held or
+    # hanging object or a marker, kept and flagged; keep_floating=False skips it
     from omnimanip_cli.perception.synthetic import SceneObject, box, cylinder, yaw_pose
 
     plate = SceneObject("gripper", box(0.05, 0.04, 0.02), yaw_pose(0.5, 0.05, 0.0, z=0.25), (0.3, 0.3, 0.3))
     can = SceneObject("can", cylinder(0.03, 0.1), yaw_pose(0.6, -0.05, 0.0), (0.15, 0.35, 0.85))
     frames, _ = render_views(SyntheticScene(objects=[plate, can]), 160, 120)
     seg = segment_scene(frames, GeometricSegmentParams())
+    assert len(seg.instances) == 2
+    floating = [i for i in seg.instances if i.flagged and "floats" in i.flagged]
+    assert len(floating) == 1 and floating[0].points[:, 2].min() > 0.2
+    seg = segment_scene(frames, GeometricSegmentParams(keep_floating=False))
     assert len(seg.instances) == 1 and any("seen through" in s for s in seg.skipped), seg.skipped
 
 
