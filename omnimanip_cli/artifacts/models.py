@@ -154,6 +154,18 @@ class PlanObject(BaseModel):
     instance_id: int = Field(ge=1)
     label: str = Field(min_length=1)
     role: Literal["active", "passive", "both"]
+    unverified: str | None = Field(None, description="why this match was not checked against what the reasoner "
+                                   "knows (a word it lacks, matched by elimination); null: a checked match")
+
+
+class PlanLocation(BaseModel):
+    """A place a stage acts towards (the instruction's target or goal), not an object to manipulate."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(min_length=1, description="the instruction's word for it (target, goal)")
+    instance_id: int | None = Field(None, ge=1, description="the marker instance that shows it; null: no marker "
+                                    "seen in the scene")
+    position: Vec3 | None = Field(None, description="world position of the marker (its centre), m; null: unknown")
 
 
 class PlanStage(BaseModel):
@@ -166,6 +178,8 @@ class PlanStage(BaseModel):
     passive: str | None = Field(description="label of the passive object; null when there is none")
     part: str | None = Field(None, description="named part the stage acts on (handle, lid, knob...); "
                              "null = the object as a whole")
+    location: PlanLocation | None = Field(None, description="the place the stage takes its active object to "
+                                          "(place on the target); null: the stage has no place")
 
 
 class TaskPlanArtifact(Artifact):

@@ -89,3 +89,44 @@ def perception(
     print_table(result)
     if json_path is not None:
         write_json_atomic(json_path, result)
+
+
+@eval_app.command("outside")
+def outside(
+    dir_: Path = typer.Option(..., "--dir", help="folder of captures in the shared outside layout (searched "
+                              "recursively for folders with instruction.txt and cam_<name>.json)"),
+    json_path: Path | None = typer.Option(None, "--json", help="write every record and the summary here"),
+    config_path: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
+    set_: list[str] = typer.Option([], "--set", help="config override section.key=value"),
+    keep: Path | None = typer.Option(None, "--keep", help="keep the run directories under this folder"),
+) -> None:
+    """Import each outside capture, run segment, mesh and canonicalize, and score the plan and the masks."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from omnimanip_cli.config import resolve_config
+    from omnimanip_cli.evaluation.outside import evaluate_outside, plan_text
+
+    config = resolve_config(config_path, set_)
+
+    def progress(rec: dict[str, Any]) -> None:
+        typer.echo(f"{rec['capture']}: segment {'ok' if rec.get('segment_ok') else 'failed'}, covers "
+                   f"{rec.get('covers')}, iou {_fmt(rec.get('mask_iou'), '{:.3f}')} "
+                   f"[{rec.get('error') or 'ok'}]", err=True)
+
+    result = evaluate_outside(dir_, config, workdir=keep, progress=progress)
+    table = Table(title=f"outside captures: {dir_}")
+    for col in ("capture", "segment", "canonicalize", "plan", "covers", "mask IoU"):
+        table.add_column(col, overflow="fold")
+    for r in result["records"]:
+        table.add_row(r["capture"], "ok" if r.get("segment_ok") else "failed",
+                      "ok" if r.get("to_canonicalize") else (r.get("error") or "failed"), plan_text(r.get("plan")),
+                      f"{r.get('covers')}" + (f" ({r['covered_by']})" if r.get("covered_by") else ""),
+                      _fmt(r.get("mask_iou"), "{:.3f}"))
+    s = result["summary"]
+    table.add_row("overall", f"{s['segment_ok']}/{s['captures']}", f"{s['to_canonicalize']}/{s['captures']}",
+                  f"{s['planned']}/{s['captures']} planned", f"{s['covers']}/{s['captures']}",
+                  _fmt(s.get("median_mask_iou"), "{:.3f}"), style="bold")
+    Console(width=200).print(table)
+    if json_path is not None:
+        write_json_atomic(json_path, result)

@@ -6,7 +6,14 @@ from pathlib import Path
 
 import numpy as np
 
-from omnimanip_cli.artifacts.models import Instance, InstancesArtifact, PlanObject, PlanStage, TaskPlanArtifact
+from omnimanip_cli.artifacts.models import (
+    Instance,
+    InstancesArtifact,
+    PlanLocation,
+    PlanObject,
+    PlanStage,
+    TaskPlanArtifact,
+)
 from omnimanip_cli.reasoning.config import ReasonerConfig
 from omnimanip_cli.reasoning.errors import ReasonerError
 from omnimanip_cli.reasoning.factory import make_reasoner
@@ -31,17 +38,21 @@ def plan_from_answer(instruction: str, reasoner_name: str, answer: DecomposeAnsw
     """Roles from the stages: an object that moves in one stage and is acted on in another is 'both'."""
     actives = {s.active for s in answer.stages if s.active}
     passives = {s.passive for s in answer.stages if s.passive}
+    unverified = {u.label: u.reason for u in answer.unverified}
     objects = []
     for o in answer.objects:
         if o.label not in actives | passives:
             continue  # chosen but in no stage: an obstacle like any other
         role = "both" if o.label in actives and o.label in passives else ("active" if o.label in actives
                                                                            else "passive")
-        objects.append(PlanObject(instance_id=o.mark, label=o.label, role=role))
-    task_ids = {o.instance_id for o in objects}
+        objects.append(PlanObject(instance_id=o.mark, label=o.label, role=role, unverified=unverified.get(o.label)))
+    places = {loc.stage: PlanLocation(name=loc.name, instance_id=loc.mark, position=loc.position)
+              for loc in answer.locations}
+    task_ids = {o.instance_id for o in objects} | {p.instance_id for p in places.values() if p.instance_id}
     return TaskPlanArtifact(
         instruction=instruction, reasoner=reasoner_name, objects=objects,
-        stages=[PlanStage(index=i, action=s.action, active=s.active, passive=s.passive, part=s.part)
+        stages=[PlanStage(index=i, action=s.action, active=s.active, passive=s.passive, part=s.part,
+                          location=places.get(i))
                 for i, s in enumerate(answer.stages)],
         obstacles=sorted(inst.id for inst in instances.instances if inst.id not in task_ids),
     )

@@ -13,6 +13,7 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
+from pydantic.json_schema import SkipJsonSchema
 
 from omnimanip_cli.artifacts.models import Action
 
@@ -138,10 +139,29 @@ class AnswerStage(_Strict):
     part: str | None = Field(description="part of the passive object acted on (handle, lid, ...), or null")
 
 
+class UnverifiedObject(_Strict):
+    """A chosen object the reasoner could not check against what it knows (a match by elimination)."""
+
+    label: str
+    reason: str
+
+
+class StageLocation(_Strict):
+    """The place a stage acts towards (a target, a goal): a marker's mark and position when one was seen."""
+
+    stage: int = Field(ge=0)
+    name: str
+    mark: int | None = None
+    position: list[float] | None = None
+
+
 class DecomposeAnswer(ReasonerAnswer):
     reasoning: str = Field(description="one or two sentences")
     objects: list[ChosenObject]
     stages: list[AnswerStage]
+    # filled by the rules backend only; not part of the schema a model is asked to answer in
+    unverified: SkipJsonSchema[list[UnverifiedObject]] = Field(default_factory=list)
+    locations: SkipJsonSchema[list[StageLocation]] = Field(default_factory=list)
 
     def check_against(self, request: ReasonerRequest) -> None:
         assert isinstance(request, DecomposeRequest)

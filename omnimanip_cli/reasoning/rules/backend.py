@@ -12,16 +12,18 @@ from omnimanip_cli.reasoning.errors import NotBuiltReasonerError, UnknownInstruc
 from omnimanip_cli.reasoning.prompts import RenderedPrompt
 from omnimanip_cli.reasoning.rules.knowledge import Knowledge, StageTemplate, load_knowledge
 from omnimanip_cli.reasoning.rules.matching import Match, assign_slots
-from omnimanip_cli.reasoning.rules.parse import ParsedTask, parse_instruction
+from omnimanip_cli.reasoning.rules.parse import NounPhrase, ParsedTask, parse_instruction
 from omnimanip_cli.reasoning.types import (
     AnswerStage,
     ChosenObject,
     DecomposeAnswer,
     DecomposeRequest,
     ReasonerRequest,
+    StageLocation,
+    UnverifiedObject,
 )
 
-RULES_VERSION = 1
+RULES_VERSION = 2
 NOT_BUILT = {
     "ground_points": "interaction-point grounding on geometric candidates (grid cells from mesh features)",
     "caption_directions": "captioning and scoring of principal axes from the object vocabulary",
@@ -33,10 +35,12 @@ def _templates(parsed: ParsedTask, kb: Knowledge) -> list[StageTemplate]:
     rule = parsed.rule
     if not rule.by_articulation:
         return rule.stages
-    noun = kb.noun(parsed.slots["object"].nouns[0])
-    if noun.articulation not in rule.by_articulation:
+    phrase = parsed.slots["object"]
+    noun = kb.noun(phrase.nouns[0]) if phrase.known else None
+    if noun is None or noun.articulation not in rule.by_articulation:
         movable = [n for n, s in kb.vocabulary.nouns.items() if s.articulation in rule.by_articulation]
-        raise UnknownInstruction(f"rules reasoner: cannot {rule.id} a {noun.name!r}: it has no articulation "
+        what = repr(noun.name) if noun else f"{phrase.text!r} (a word I do not know: how it opens is unknown)"
+        raise UnknownInstruction(f"rules reasoner: cannot {rule.id} a {what}: it has no articulation "
                                  f"(objects that {rule.id}: {', '.join(movable)})")
     return rule.by_articulation[noun.articulation]
 
@@ -61,22 +65,50 @@ def _resolve(value: str | None, labels: dict[str, str]) -> str | None:
     return value
 
 
+def _with_anchors(parsed: ParsedTask) -> tuple[dict[str, NounPhrase], dict[str, tuple[str, str]]]:
+    """The slots plus one per relation inside a phrase (the dish of "the cup on the dish"), and the
+    relations: the rule's own and those."""
+    slots = dict(parsed.slots)
+    relations: dict[str, tuple[str, str]] = dict(parsed.rule.relations)
+    for slot, phrase in parsed.slots.items():
+        if phrase.relation is not None and slot not in relations:
+            rel, anchor = phrase.relation
+            slots[f"{slot}__{rel}"] = anchor
+            relations[slot] = (rel, f"{slot}__{rel}")
+    return slots, relations
+
+
 def decompose_by_rules(request: DecomposeRequest, kb: Knowledge) -> DecomposeAnswer:
     parsed = parse_instruction(request.instruction, kb)
-    matches = assign_slots(parsed.slots, request.objects, kb, parsed.rule.relations, kb.grammar.max_match_cost)
-    labels = _labels(parsed, matches)
+    templates = _templates(parsed, kb)
+    slots, relations = _with_anchors(parsed)
+    matches = assign_slots(slots, request.objects, kb, relations, kb.grammar.max_match_cost)
+    labels = _labels(ParsedTask(parsed.rule, slots, parsed.part), matches)
     noun_of_label = {labels[s]: m.noun for s, m in matches.items()}
-    stages = []
-    for t in _templates(parsed, kb):
+    centre = {o.mark: o.center for o in request.objects}
+    stages, locations = [], []
+    for t in templates:
         active, passive = _resolve(t.active, labels), _resolve(t.passive, labels)
         part = t.part
         if part == "$grasp_part":
-            part = parsed.part or (kb.noun(noun_of_label[passive]).grasp_part if passive else None)
+            noun = noun_of_label.get(passive) if passive else None
+            part = parsed.part or (kb.noun(noun).grasp_part if noun in kb.vocabulary.nouns else None)
+        if t.location is not None:
+            slot = t.location.lstrip("$")
+            m = matches.get(slot)
+            locations.append(StageLocation(stage=len(stages), name=slots[slot].text,
+                                           mark=m.mark if m else None, position=centre[m.mark] if m else None))
         stages.append(AnswerStage(action=t.action, active=active, passive=passive, part=part))
     used = {s.active for s in stages} | {s.passive for s in stages}
     objects = [ChosenObject(mark=m.mark, label=labels[s]) for s, m in matches.items() if labels[s] in used]
-    found = ", ".join(f"{labels[s]}=#{m.mark} (cost {m.cost:.2f})" for s, m in matches.items())
-    return DecomposeAnswer(reasoning=f"rules: task {parsed.rule.id!r}; {found}", objects=objects, stages=stages)
+    unverified = [UnverifiedObject(label=labels[s], reason=m.unverified) for s, m in matches.items()
+                  if m.unverified and labels[s] in used]
+    found = ", ".join(f"{labels[s]}=#{m.mark} (cost {m.cost:.2f}{', unverified' if m.unverified else ''})"
+                      for s, m in matches.items())
+    places = "".join(f"; stage {loc.stage} goes to {loc.name!r}: "
+                     + (f"marker #{loc.mark}" if loc.mark else "no marker seen") for loc in locations)
+    return DecomposeAnswer(reasoning=f"rules: task {parsed.rule.id!r}; {found}{places}", objects=objects,
+                           stages=stages, unverified=unverified, locations=locations)
 
 
 @register("reasoner", "rules")

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from omnimanip_cli.reasoning.errors import ObjectNotFound
+from omnimanip_cli.reasoning.errors import ObjectNotFound, UnknownInstruction
 from omnimanip_cli.reasoning.rules.knowledge import Knowledge, NounSpec
 from omnimanip_cli.reasoning.rules.parse import NounPhrase
 from omnimanip_cli.reasoning.types import ObjectCandidate
@@ -41,9 +41,13 @@ OPEN_MISSED_COST = 1.5  # no cavity seen on a noun expected open: as strong (wha
 SHORT_UNDER_WEIGHT = 0.35  # a single view truncates depth: a short extent below range is weak evidence
 RIVAL_GAP = 0.5  # at 45 deg the true noun trails the best other noun by at most 0.3 (tuning seeds)
 COLOUR_COST = 4.0
+COLOUR_PRIOR_COST = 0.5  # a noun's usual colours (a banana is yellow) are a soft prior, not a rule
 LABEL_COST = 2.0
 FLAGGED_COST = 0.5
 RELATION_COST = 3.0
+NO_PRIOR_COST = 0.5  # a noun without a size prior fits any instance, worse than one whose prior holds
+CARRIER_COST = 1.0  # a part (door, button, lid) matched to the larger instance that carries it
+CARRIER_REACH = 1.5
 
 
 @dataclass(frozen=True)
@@ -52,6 +56,7 @@ class Match:
     noun: str
     mark: int
     cost: float
+    unverified: str | None = None  # why the match is not checked against the vocabulary (elimination)
 
 
 def _outside(value: float, lo: float, hi: float, under_weight: float = 1.0) -> float:
@@ -66,8 +71,10 @@ def shape_cost(spec: NounSpec, c: ObjectCandidate) -> float:
     """How well the instance's extents, aspect and open top fit the noun (colour and label aside)."""
     e = spec.extents
     under = 0.0 if c.depth_estimated else SHORT_UNDER_WEIGHT  # an estimated depth is no evidence below range
-    cost = (_outside(c.extents[0], *e.long) + _outside(c.extents[1], *e.short, under)
-            + _outside(c.extents[2], *e.height) + _outside(c.aspect, *spec.aspect))
+    cost = NO_PRIOR_COST if e is None else (_outside(c.extents[0], *e.long) + _outside(c.extents[1], *e.short, under)
+                                            + _outside(c.extents[2], *e.height))
+    if spec.aspect is not None:
+        cost += _outside(c.aspect, *spec.aspect)
     if spec.open_top is not None and c.open_top is not None and spec.open_top != c.open_top:
         cost += OPEN_TOP_COST if c.open_top else OPEN_MISSED_COST
     return cost
@@ -76,7 +83,8 @@ def shape_cost(spec: NounSpec, c: ObjectCandidate) -> float:
 def rival(spec: NounSpec, c: ObjectCandidate, kb: Knowledge, exclude: tuple[str, ...] = ()) -> tuple[float, str]:
     """The explained-away excess of ``spec`` on ``c`` and the noun that explains ``c`` best instead."""
     own = shape_cost(spec, c)
-    others = [(shape_cost(s, c), n) for n, s in kb.vocabulary.nouns.items() if n != spec.name and n not in exclude]
+    others = [(shape_cost(s, c), n) for n, s in kb.vocabulary.nouns.items()
+              if s.rival and n != spec.name and n not in exclude]
     if not others:
         return 0.0, ""
     best, noun = min(others)
@@ -91,11 +99,55 @@ def descriptor_cost(spec: NounSpec, colour: str | None, c: ObjectCandidate, kb: 
         known = c.label.lower().strip()
         return 0.0 if known == spec.name or known in spec.synonyms else LABEL_COST
     cost = shape_cost(spec, c) + rival(spec, c, kb, exclude)[0]
-    if colour is not None and kb.colour_of(c.color_name.lower()) != colour:
+    if spec.part and cost > CARRIER_COST and carries(spec, c) and not _explained(spec, c, kb):
+        cost = CARRIER_COST
+    seen = kb.colour_of(c.color_name.lower())
+    if colour is not None and seen != colour:
         cost += COLOUR_COST
+    elif colour is None and spec.colours and seen not in spec.colours:
+        cost += COLOUR_PRIOR_COST
     if c.flagged:
         cost += FLAGGED_COST
     return cost
+
+
+def carries(part: NounSpec, c: ObjectCandidate) -> bool:
+    """Whether an instance is large enough to carry the part (a cabinet its drawer, a box its button):
+    clearly longer than the part can be (CARRIER_REACH times its longest), and at least its smallest
+    size along the other extents (the short one may be the part's thickness)."""
+    if part.extents is None:
+        return True
+    e = part.extents
+    return (c.extents[0] >= CARRIER_REACH * e.long[1] and c.extents[1] >= 0.5 * e.short[0]
+            and c.extents[2] >= e.height[0])
+
+
+def _explained(spec: NounSpec, c: ObjectCandidate, kb: Knowledge) -> bool:
+    """Whether another measured noun, one without this part, fits the instance better than a carrier would
+    (a laptop is no button's box; it does carry a lid)."""
+    return any(s.rival and n != spec.name and s.grasp_part != spec.name
+               and shape_cost(s, c) <= CARRIER_COST for n, s in kb.vocabulary.nouns.items())
+
+
+def related(c: ObjectCandidate, anchor: ObjectCandidate, relation: str) -> bool:
+    """Whether an instance stands in ``relation`` (on, in, under, near) to the anchor instance."""
+    if relation in ("on", "in"):
+        return stands_on(c, anchor) or _inside(c, anchor)
+    if relation == "under":
+        return c.center[2] < anchor.center[2] and _horizontal(c, anchor) <= 0.6 * _reach(anchor)
+    return _horizontal(c, anchor) <= max(0.3, _reach(anchor))  # near, beside, next to
+
+
+def _horizontal(a: ObjectCandidate, b: ObjectCandidate) -> float:
+    return float(np.hypot(a.center[0] - b.center[0], a.center[1] - b.center[1]))
+
+
+def _reach(c: ObjectCandidate) -> float:
+    return max(c.bbox_max[0] - c.bbox_min[0], c.bbox_max[1] - c.bbox_min[1])
+
+
+def _inside(c: ObjectCandidate, box: ObjectCandidate) -> bool:
+    return all(box.bbox_min[k] - 0.01 <= c.center[k] <= box.bbox_max[k] + 0.01 for k in range(3))
 
 
 def stands_on(c: ObjectCandidate, support: ObjectCandidate) -> bool:
@@ -123,40 +175,105 @@ def _looks_like(phrase: NounPhrase, c: ObjectCandidate, kb: Knowledge) -> str:
     return f", which looks more like a {noun}" if excess > 0 else ""
 
 
+def _candidate(candidates: list[ObjectCandidate], mark: int) -> ObjectCandidate:
+    return next(x for x in candidates if x.mark == mark)
+
+
+def floats(c: ObjectCandidate) -> bool:
+    """Segment flagged the instance as floating above the plane (a marker, a held or hanging object)."""
+    return bool(c.flagged) and c.flagged.startswith("floats")
+
+
 def assign_slots(slots: dict[str, NounPhrase], candidates: list[ObjectCandidate], kb: Knowledge,
                  relations: dict[str, tuple[str, str]], max_cost: float) -> dict[str, Match]:
-    """One instance per slot, minimising the summed cost; ObjectNotFound names the noun without a match."""
-    related = [s for s in slots if s in relations and relations[s][1] in slots]
-    order = [[s for s in slots if s not in related], related]
+    """One instance per slot, minimising the summed cost; ObjectNotFound names the noun without a match.
+
+    Known nouns first (those without a relation, then the related ones), then a phrase of unknown
+    words by elimination (the one instance left, flagged unverified), then places (a marker when one
+    fits; no match otherwise)."""
+    places = [sl for sl, p in slots.items() if p.known and kb.noun(p.nouns[0]).location]
+    unknown = [sl for sl, p in slots.items() if not p.known]
+    known = [sl for sl in slots if sl not in places and sl not in unknown]
+    related_slots = [sl for sl in known if sl in relations and relations[sl][1] in slots]
     matches: dict[str, Match] = {}
-    for group in order:
-        free = [c for c in candidates if c.mark not in {m.mark for m in matches.values()}]
-        if not group:
-            continue
-        cost = np.full((len(group), max(len(free), 1)), np.inf)  # descriptor cost: the limit
-        total = cost.copy()  # plus relations: what the assignment minimises
-        nouns: dict[tuple[int, int], str] = {}
-        for i, slot in enumerate(group):
-            for j, c in enumerate(free):
-                value, noun = _phrase_cost(slots[slot], c, kb)
-                relation = 0.0
-                if slot in related:
-                    anchor = matches[relations[slot][1]]
-                    support = next(x for x in candidates if x.mark == anchor.mark)
-                    relation = 0.0 if stands_on(c, support) else RELATION_COST
-                cost[i, j], total[i, j], nouns[(i, j)] = value, value + relation, noun
-        finite = np.where(np.isfinite(total), total, 1e9)
-        rows, cols = linear_sum_assignment(finite) if free else (np.array([], int), np.array([], int))
-        assigned = dict(zip(rows.tolist(), cols.tolist(), strict=True))
-        for i, slot in enumerate(group):
-            phrase = slots[slot]
-            j = assigned.get(i)
-            if j is None or cost[i, j] > max_cost:
-                best = int(np.argmin(np.where(np.isfinite(cost[i]), cost[i], 1e9))) if free else None
-                hint = (f"; closest instance {_describe(free[best])} costs {cost[i, best]:.2f} "
-                        f"(limit {max_cost:g}){_looks_like(phrase, free[best], kb)}" if best is not None
-                        else "; no instance is left for it")
-                raise ObjectNotFound(phrase.text, f"no object in the scene matches {phrase.text!r} "
-                                     f"(instances: {', '.join(_describe(c) for c in candidates) or 'none'}){hint}")
-            matches[slot] = Match(slot, nouns[(i, j)], free[j].mark, float(cost[i, j]))
+    for group in ([sl for sl in known if sl not in related_slots], related_slots):
+        if group:
+            matches.update(_assign(group, slots, candidates, kb, relations, matches, max_cost))
+    for slot in unknown:
+        matches[slot] = _eliminate(slot, slots[slot], candidates, kb, matches)
+    for slot in places:
+        m = _place(slot, slots[slot], candidates, kb, matches, max_cost)
+        if m is not None:
+            matches[slot] = m
     return matches
+
+
+def _assign(group: list[str], slots: dict[str, NounPhrase], candidates: list[ObjectCandidate], kb: Knowledge,
+            relations: dict[str, tuple[str, str]], matches: dict[str, Match], max_cost: float) -> dict[str, Match]:
+    free = [c for c in candidates if c.mark not in {m.mark for m in matches.values()}]
+    cost = np.full((len(group), max(len(free), 1)), np.inf)  # descriptor cost: the limit
+    total = cost.copy()  # plus relations: what the assignment minimises
+    nouns: dict[tuple[int, int], str] = {}
+    for i, slot in enumerate(group):
+        for j, c in enumerate(free):
+            value, noun = _phrase_cost(slots[slot], c, kb)
+            relation = 0.0
+            if slot in relations and relations[slot][1] in matches:
+                rel, anchor_slot = relations[slot]
+                support = _candidate(candidates, matches[anchor_slot].mark)
+                relation = 0.0 if related(c, support, rel) else RELATION_COST
+            cost[i, j], total[i, j], nouns[(i, j)] = value, value + relation, noun
+    finite = np.where(np.isfinite(total), total, 1e9)
+    rows, cols = linear_sum_assignment(finite) if free else (np.array([], int), np.array([], int))
+    assigned = dict(zip(rows.tolist(), cols.tolist(), strict=True))
+    out: dict[str, Match] = {}
+    for i, slot in enumerate(group):
+        phrase = slots[slot]
+        j = assigned.get(i)
+        if j is None or cost[i, j] > max_cost:
+            best = int(np.argmin(np.where(np.isfinite(cost[i]), cost[i], 1e9))) if free else None
+            hint = (f"; closest instance {_describe(free[best])} costs {cost[i, best]:.2f} "
+                    f"(limit {max_cost:g}){_looks_like(phrase, free[best], kb)}" if best is not None
+                    else "; no instance is left for it")
+            raise ObjectNotFound(phrase.text, f"no object in the scene matches {phrase.text!r} "
+                                 f"(instances: {', '.join(_describe(c) for c in candidates) or 'none'}){hint}")
+        out[slot] = Match(slot, nouns[(i, j)], free[j].mark, float(cost[i, j]))
+    return out
+
+
+def _eliminate(slot: str, phrase: NounPhrase, candidates: list[ObjectCandidate], kb: Knowledge,
+               matches: dict[str, Match]) -> Match:
+    """The one instance left for a phrase of unknown words (a marker or a held object is no candidate),
+    flagged unverified; UnknownInstruction lists the instances when none or several are left."""
+    from omnimanip_cli.reasoning.rules.parse import unknown_message
+
+    taken = {m.mark for m in matches.values()}
+    left = [c for c in candidates if c.mark not in taken and not floats(c)]
+    if phrase.colour is not None:
+        left = [c for c in left if kb.colour_of(c.color_name.lower()) == phrase.colour]
+    if len(left) == 1:
+        c = left[0]
+        reason = (f"matched by elimination: {phrase.text!r} is not in the vocabulary and {_describe(c)} is the only "
+                  "instance left once the known nouns were matched; its shape was not checked")
+        return Match(slot, phrase.text, c.mark, 0.0, unverified=reason)
+    detail = (f"it names no object I know ({phrase.text!r}) and {len(left)} instances are left to choose from "
+              f"({', '.join(_describe(c) for c in left) or 'none'}; all instances: "
+              f"{', '.join(_describe(c) for c in candidates) or 'none'})")
+    raise UnknownInstruction(unknown_message(phrase.text, detail, kb))
+
+
+def _place(slot: str, phrase: NounPhrase, candidates: list[ObjectCandidate], kb: Knowledge,
+           matches: dict[str, Match], max_cost: float) -> Match | None:
+    """The marker a place word names (a small instance, floating markers first), or None: no marker seen."""
+    taken = {m.mark for m in matches.values()}
+    best: tuple[float, ObjectCandidate] | None = None
+    for c in candidates:
+        if c.mark in taken:
+            continue
+        value, _ = _phrase_cost(phrase, c, kb)
+        value -= FLAGGED_COST if floats(c) else 0.0  # a drawn marker floats: no penalty for it
+        if value <= max_cost and (best is None or value < best[0]):
+            best = (value, c)
+    if best is None:
+        return None
+    return Match(slot, phrase.nouns[0], best[1].mark, float(best[0]))
