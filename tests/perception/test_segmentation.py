@@ -106,3 +106,62 @@ def test_an_object_standing_at_the_edge_of_every_view_is_kept_and_flagged():
     dropped = segment_scene(frames, GeometricSegmentParams(drop_cut_by_border=True))
     assert not [i for i in dropped.instances if i.shape.height > 0.15]
     assert any("drop_cut_by_border" in s for s in dropped.skipped)
+
+
+def _wall_scene(extra=()):
+    """A cabinet standing against a wall along the table's far edge (the table ends there: seen beyond)."""
+    from omnimanip_cli.perception.synthetic import SceneObject, box, yaw_pose
+
+    wall = SceneObject("wall", box(0.02, 1.0, 0.12), yaw_pose(0.99, 0.0, 0.0), (0.6, 0.6, 0.62))
+    cab = SceneObject("cabinet", box(0.2, 0.24, 0.17), yaw_pose(0.88, 0.05, 0.0), (0.3, 0.7, 0.3))
+    frames, labels = render_views(SyntheticScene(objects=[wall, cab, *extra]), 200, 150, elevations=(40.0, 60.0),
+                                  azimuths=(180.0, 200.0), distance=1.1)
+    return frames, labels
+
+
+def test_an_object_against_a_wall_is_split_from_it_and_the_wall_listed():
+    frames, _ = _wall_scene()
+    seg = segment_scene(frames, GeometricSegmentParams())
+    tall = [i for i in seg.instances if i.shape.height > 0.15]
+    assert len(tall) == 1 and abs(tall[0].shape.center[0] - 0.88) < 0.04, seg.skipped
+    assert tall[0].shape.extents[0] < 0.3  # the cabinet alone, not cabinet and wall
+    assert any("structure" in s and "border" in s for s in seg.skipped), seg.skipped
+    # the old fixed box (still an option) keeps everything beyond x = 0.95 out, the cabinet's back too
+    boxed = segment_scene(frames, GeometricSegmentParams(workspace_from_plane=False, workspace_min=[0.2, -1, -1],
+                                                         workspace_max=[0.95, 1, 1]))
+    assert all(i.points[:, 0].max() <= 0.95 + 0.03 for i in boxed.instances)
+
+
+def test_a_structure_rising_above_the_height_limit_is_a_robot_not_an_object():
+    from omnimanip_cli.perception.synthetic import SceneObject, box, cylinder, yaw_pose
+
+    column = SceneObject("robot base", cylinder(0.05, 0.5), yaw_pose(0.4, -0.15, 0.0), (0.8, 0.8, 0.8))
+    can = SceneObject("can", cylinder(0.03, 0.1), yaw_pose(0.6, 0.05, 0.0), (0.15, 0.35, 0.85))
+    frames, _ = render_views(SyntheticScene(objects=[column, can]), 160, 120, distance=1.0)
+    seg = segment_scene(frames, GeometricSegmentParams(max_height=0.3))
+    assert len(seg.instances) == 1 and seg.instances[0].shape.height < 0.12
+    assert any(s.startswith("robot:") for s in seg.skipped), seg.skipped
+    kept = segment_scene(frames, GeometricSegmentParams(max_height=0.3, exclude_robot=False))
+    assert len(kept.instances) == 2
+
+
+def test_an_arm_floating_in_from_the_image_border_is_removed():
+    from omnimanip_cli.perception.synthetic import SceneObject, box, cylinder, yaw_pose
+
+    arm = SceneObject("arm", box(1.2, 0.05, 0.05), yaw_pose(0.5, 0.0, 0.3, z=0.2), (0.8, 0.1, 0.1))
+    can = SceneObject("can", cylinder(0.03, 0.1), yaw_pose(0.6, -0.1, 0.0), (0.15, 0.35, 0.85))
+    frames, _ = render_views(SyntheticScene(objects=[arm, can]), 160, 120, distance=0.6)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    assert [round(i.shape.height, 1) for i in seg.instances] == [0.1], seg.skipped
+    assert any(s.startswith("robot:") for s in seg.skipped)
+
+
+def test_a_cluster_too_large_is_split_by_colour_before_it_is_skipped():
+    from omnimanip_cli.perception.synthetic import SceneObject, box, yaw_pose
+
+    # touching end to end, the two are one cluster longer than max_extent; each alone fits
+    board = SceneObject("board", box(0.26, 0.1, 0.04), yaw_pose(0.45, 0.0, 0.0), (0.8, 0.7, 0.2))
+    crate = SceneObject("crate", box(0.16, 0.16, 0.1), yaw_pose(0.66, 0.0, 0.0), (0.2, 0.3, 0.8))
+    frames, _ = render_views(SyntheticScene(objects=[board, crate]), 200, 150, distance=0.9)
+    seg = segment_scene(frames, GeometricSegmentParams(max_extent=0.3, merge_gap=0.0))
+    assert sorted(i.color_name for i in seg.instances) == ["blue", "yellow"], seg.skipped

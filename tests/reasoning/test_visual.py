@@ -112,3 +112,25 @@ def test_arrow_towards_the_camera_is_cut_at_the_near_plane() -> None:
     _, tips = draw_axis_arrows(np.zeros((240, 320, 3), np.uint8), K, T, origin=[0.05, 0, 0.5],
                                axes=np.array([[0, 0, 1.0]]), length=2.0, labels=["up"], colors=["blue"])
     assert np.all(np.isfinite(tips["up"]))
+
+
+def test_a_small_object_gets_its_number_beside_it_with_a_leader_line_and_a_thin_outline() -> None:
+    from omnimanip_cli.reasoning.visual.marks import mark_color
+
+    labels = np.zeros((120, 160), np.int32)
+    labels[60:68, 80:88] = 1  # 8x8 px: any number drawn on it would hide it
+    labels[10:50, 10:60] = 2  # large: its number sits on it
+    image = np.full((120, 160, 3), 90, np.uint8)
+    image[labels == 1] = (200, 200, 200)
+    marked, positions = draw_set_of_marks(image, labels)
+    assert labels[positions[1][1], positions[1][0]] == 1 and labels[positions[2][1], positions[2][0]] == 2
+    inner = np.zeros_like(labels, bool)
+    inner[61:67, 81:87] = True  # inside the 1 px outline
+    assert np.array_equal(marked[inner], image[inner])  # nothing drawn over the small object
+    colour = np.all(marked == mark_color(1), axis=-1)
+    far = np.ones_like(labels, bool)
+    far[55:73, 75:93] = False
+    assert (colour & far).any()  # its number or leader line lies outside its neighbourhood
+    big_inner = np.zeros_like(labels, bool)
+    big_inner[11:49, 11:59] = True
+    assert not np.array_equal(marked[big_inner], image[big_inner])  # the large one's number is on it

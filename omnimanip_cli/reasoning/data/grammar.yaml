@@ -38,6 +38,10 @@ rewrites:
   # "the button that is red" -> "red button"
   - {pattern: '(?P<x>\w+) (?:that|which) (?:is|are|s|looks) (?P<c>\w+)\b', replace: '\g<c> \g<x>'}
   - {pattern: '\b(?:on top of|atop)\b', replace: 'on'}
+  # "the cup sitting on the dish" -> "the cup on the dish"
+  - {pattern: '\b(?:sitting|standing|resting|lying|placed|located|kept) (?P<p>on|in|inside)\b', replace: '\g<p>'}
+  # "pour the tea from the teapot into the cup": the content named beside its container
+  - {pattern: '^(?P<v>pour|tip|empty|serve|decant) (?:some )?(?:tea|water|coffee|milk|juice|wine) from ', replace: '\g<v> from '}
 
 verbs:
   pour: [pour, pour out, empty, tip, decant, serve, tilt, dispense]
@@ -95,15 +99,30 @@ tasks:
   # it is asked to push (Meta-World's coffee-push slides it): one push stage with the mug as the object
   # that moves and the machine as where it goes; lifting it there would be a place, not a push.
   - id: push_to
-    patterns: ["<slide> {active} under|beneath|below|underneath|to|toward|towards|into|beside|against|next_to|up_to|in_front_of|behind {passive}",
+    patterns: ["<slide> {active} under|beneath|below|underneath|to|toward|towards|beside|against|next_to|up_to|in_front_of|behind {passive}",
                "<slide> {active} over to|under {passive}", "<slide> {active} all the way to {passive}"]
     stages:
       - {action: push, active: $active, passive: $passive, part: null}
 
+  # pushed to a place: "slide the puck to the goal"
+  - id: push_to_place
+    patterns: ["<slide> {active} to|toward|towards|onto|into|over_to|up_to|on {location}"]
+    stages:
+      - {action: push, active: $active, passive: null, part: null, location: $location}
+
+  # carried and set down beside or under another object: "put the cup under the coffee machine"
+  - id: place_by
+    patterns: ["<put> {active} under|beneath|below|underneath|beside|next_to|near|behind|in_front_of|by {passive}",
+               "<pick> {active} and <put> it under|beneath|beside|next_to|near|behind|in_front_of {passive}"]
+    stages:
+      - {action: grasp, active: null, passive: $active, part: $grasp_part}
+      - {action: place, active: $active, passive: $passive, part: null}
+
   - id: recycle
     patterns: ["recycle {active}", "<recycle> {active}", "<recycle> {active} in|into {passive:recycling_bin}",
                "<put> {active} in|into|inside {passive:recycling_bin}", "<pick> {active} and <put> it in|into {passive:recycling_bin}",
-               "<insert> {active} in|into {passive:recycling_bin}", "<recycle> away {active}"]
+               "<insert> {active} in|into {passive:recycling_bin}", "<recycle> away {active}",
+               "<recycle> {active} away|out"]
     implied: {passive: recycling bin}
     stages:
       - {action: grasp, active: null, passive: $active, part: $grasp_part}
@@ -154,7 +173,7 @@ tasks:
     patterns: ["<fit> {active} onto|on|over|atop {passive}", "<fit> {active} back on|onto {passive}",
                "cover {passive} with|using {active}", "close|cap|seal|top {passive} with|using {active}",
                "<pick> {active} [up] and <fit> it on|onto|over {passive}", "<fit> {active} on top on {passive}",
-               "<fit> {active} down on|onto {passive}"]
+               "<fit> {active} down on|onto {passive}", "<fit> down {active} on|onto {passive}"]
     stages:
       - {action: grasp, active: null, passive: $active, part: $grasp_part}
       - {action: fit, active: $active, passive: $passive, part: null}
@@ -175,6 +194,23 @@ tasks:
       screw:
         - {action: grasp, active: null, passive: $object, part: $grasp_part}
         - {action: rotate, active: null, passive: $object, part: $grasp_part}
+
+  # turned about its axis: "turn the dial", "turn the faucet on"; what does not turn (a lamp) is pressed
+  - id: turn
+    patterns: ["turn|rotate|twist|spin {object}", "turn|rotate|twist|spin {object} on|off|left|right|clockwise|anticlockwise|counterclockwise|around",
+               "turn|rotate|twist on|off {object}", "turn|rotate|twist {part} of {object}",
+               "pull|push|flip|lift|raise|lower {object} up|down", "pull|flip|lift|raise|lower {object}",
+               "pull|push|flip {part} of {object} up|down"]
+    by_articulation:
+      hinge:
+        - {action: grasp, active: null, passive: $object, part: $grasp_part}
+        - {action: rotate, active: null, passive: $object, part: $grasp_part}
+      screw:
+        - {action: grasp, active: null, passive: $object, part: $grasp_part}
+        - {action: rotate, active: null, passive: $object, part: $grasp_part}
+      prismatic:
+        - {action: grasp, active: null, passive: $object, part: $grasp_part}
+        - {action: pull, active: null, passive: $object, part: $grasp_part}
 
   - id: pick_up
     patterns: ["pick up {object} on|from|off {support}", "pick {object} up from|off {support}",

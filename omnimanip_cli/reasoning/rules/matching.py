@@ -48,6 +48,7 @@ RELATION_COST = 3.0
 NO_PRIOR_COST = 0.5  # a noun without a size prior fits any instance, worse than one whose prior holds
 CARRIER_COST = 1.0  # a part (door, button, lid) matched to the larger instance that carries it
 CARRIER_REACH = 1.5
+MARKER_HEIGHT = 0.015  # m: a marker lying on the table is flat
 
 
 @dataclass(frozen=True)
@@ -264,11 +265,12 @@ def _eliminate(slot: str, phrase: NounPhrase, candidates: list[ObjectCandidate],
 
 def _place(slot: str, phrase: NounPhrase, candidates: list[ObjectCandidate], kb: Knowledge,
            matches: dict[str, Match], max_cost: float) -> Match | None:
-    """The marker a place word names (a small instance, floating markers first), or None: no marker seen."""
+    """The marker a place word names, or None: no marker seen. A marker is no ordinary object: a drawn
+    marker floating above the plane, or a flat one (no taller than MARKER_HEIGHT) lying on it."""
     taken = {m.mark for m in matches.values()}
     best: tuple[float, ObjectCandidate] | None = None
     for c in candidates:
-        if c.mark in taken:
+        if c.mark in taken or not (floats(c) or c.height <= MARKER_HEIGHT):
             continue
         value, _ = _phrase_cost(phrase, c, kb)
         value -= FLAGGED_COST if floats(c) else 0.0  # a drawn marker floats: no penalty for it

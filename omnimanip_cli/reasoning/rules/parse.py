@@ -92,6 +92,12 @@ def _compile(pattern: str, verbs_key: tuple[tuple[str, tuple[str, ...]], ...]) -
     return re.compile("^" + regex + "$")
 
 
+def _specificity(pattern: str) -> int:
+    """Words a pattern fixes (slots and optional words aside): within a task, the more specific pattern
+    is tried first ("recycle X in the bin" before "recycle X"); sorting is stable."""
+    return sum(1 for m in _TOKEN.finditer(pattern) if m.group(3) or m.group(5))
+
+
 def pattern_regex(pattern: str, kb: Knowledge) -> re.Pattern[str]:
     return _compile(pattern, tuple(sorted((k, tuple(v)) for k, v in kb.grammar.verbs.items())))
 
@@ -196,6 +202,10 @@ def _try(rule: TaskRule, m: re.Match[str], kb: Knowledge, allow_unknown: bool
         slots.setdefault(slot, NounPhrase(noun, (noun,), None))
     if not _articulated(rule, slots, kb):
         return None, []
+    if part is not None and "object" in slots:
+        named = parse_noun_phrase(part, kb)
+        if named is not None and named.nouns == slots["object"].nouns:
+            part = None  # "the drawer of the cabinet": the part word names the object itself
     if part is None:
         part = next((np_.part for np_ in slots.values() if np_.part), None)
     return ParsedTask(rule, slots, part), unknown
@@ -209,7 +219,7 @@ def parse_instruction(instruction: str, kb: Knowledge) -> ParsedTask:
     refused: list[str] = []
     for allow_unknown in (False, True):
         for rule in kb.grammar.tasks:
-            for pattern in rule.patterns:
+            for pattern in sorted(rule.patterns, key=_specificity, reverse=True):
                 m = pattern_regex(pattern, kb).match(text)
                 if m is None:
                     continue

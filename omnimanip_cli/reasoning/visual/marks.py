@@ -31,11 +31,56 @@ def mark_position(mask: np.ndarray) -> tuple[int, int]:
     return int(u), int(v)
 
 
-def draw_set_of_marks(image: np.ndarray, labels: np.ndarray, ids: list[int] | None = None,
-                      outline_px: int = 2) -> tuple[np.ndarray, dict[int, tuple[int, int]]]:
-    """Outline each instance of the int label mask (0 = background) and draw its id at its mark position.
+def _box(center: tuple[int, int], size: tuple[int, int]) -> tuple[int, int, int, int]:
+    (u, v), (w, h) = center, size
+    return u - w // 2, v - h // 2, u + (w + 1) // 2, v + (h + 1) // 2  # x0, y0, x1, y1 (exclusive)
 
-    Returns the marked copy and id -> (u, v) of each number's centre.
+
+def _overlap(box: tuple[int, int, int, int], occupied: np.ndarray) -> int:
+    x0, y0, x1, y1 = box
+    h, w = occupied.shape
+    inside = occupied[max(0, y0):max(0, min(h, y1)), max(0, x0):max(0, min(w, x1))]
+    off_image = (x1 - x0) * (y1 - y0) - inside.size  # a label cut by the image border is unreadable
+    return int(inside.sum()) + 4 * off_image
+
+
+def label_center(mask: np.ndarray, anchor: tuple[int, int], size: tuple[int, int], occupied: np.ndarray,
+                 max_cover: float = 0.25, gap: int = 3) -> tuple[int, int]:
+    """Where an instance's label goes: on its anchor when the label hides at most ``max_cover`` of the
+    object, else beside it (the free spot around it that overlaps fewest object pixels and labels), so
+    that no mark hides the object it names. ``occupied``: pixels of every object and placed label."""
+    on = _box(anchor, size)
+    if _overlap(on, mask) <= max_cover * mask.sum():
+        return anchor
+    vs, us = np.nonzero(mask)
+    reach = float(np.max(np.hypot(us - anchor[0], vs - anchor[1]))) if len(us) else 0.0
+    best: tuple[int, int, tuple[int, int]] | None = None
+    for ring in range(4):
+        radius = reach + 0.5 * float(np.hypot(*size)) + gap + ring * 0.5 * max(size)
+        for k, angle in enumerate(np.radians([-45, 0, -90, 45, 180, -135, 90, 135])):  # up-right first
+            c = (int(round(anchor[0] + radius * np.cos(angle))), int(round(anchor[1] + radius * np.sin(angle))))
+            score = (_overlap(_box(c, size), occupied), ring * 8 + k, c)
+            if best is None or score[:2] < best[:2]:
+                best = score
+        if best is not None and best[0] == 0:
+            break
+    return best[2] if best else anchor
+
+
+def _leader_end(box: tuple[int, int, int, int], anchor: tuple[int, int]) -> tuple[int, int]:
+    """The point of the label's box nearest the anchor: where its leader line starts."""
+    x0, y0, x1, y1 = box
+    return int(np.clip(anchor[0], x0, x1 - 1)), int(np.clip(anchor[1], y0, y1 - 1))
+
+
+def draw_set_of_marks(image: np.ndarray, labels: np.ndarray, ids: list[int] | None = None,
+                      outline_px: int = 1, max_cover: float = 0.25) -> tuple[np.ndarray, dict[int, tuple[int, int]]]:
+    """Outline each instance of the int label mask (0 = background) thinly and number it.
+
+    The number sits on the instance's mark position when it hides at most ``max_cover`` of the
+    object; a small object gets its number beside it, joined to it by a thin leader line, so that no
+    mark hides what it names. Returns the marked copy and id -> (u, v) of each mark position (the
+    point on the object the number or its leader line marks).
     """
     if labels.shape != image.shape[:2]:
         raise ValueError(f"label mask {labels.shape} does not match image {image.shape[:2]}")
@@ -49,9 +94,22 @@ def draw_set_of_marks(image: np.ndarray, labels: np.ndarray, ids: list[int] | No
         cv2.drawContours(out, contours, -1, mark_color(i), outline_px)
         positions[i] = mark_position(mask.astype(bool))
     scale = text_scale_for(max(12.0, image.shape[0] / 20.0))
-    for i, (u, v) in positions.items():
+    occupied = labels > 0
+    pad = 3
+    # the smallest objects first: they need the free space next to them most
+    for i in sorted(positions, key=lambda k: int((labels == k).sum())):
         (w, h), _ = cv2.getTextSize(str(i), cv2.FONT_HERSHEY_SIMPLEX, scale, 1)
-        pad = 3
-        cv2.rectangle(out, (u - w // 2 - pad, v - h // 2 - pad), (u + w // 2 + pad, v + h // 2 + pad), (0, 0, 0), -1)
-        put_centered_text(out, str(i), (u, v), scale, color=mark_color(i))
+        size = (w + 2 * pad, h + 2 * pad)
+        anchor = positions[i]
+        c = label_center(labels == i, anchor, size, occupied, max_cover)
+        box = _box(c, size)
+        if c != anchor:  # the leader runs from the label to the object's edge, not across the object
+            start = _leader_end(box, anchor)
+            vs, us = np.nonzero(labels == i)
+            k = int(np.argmin((us - start[0]) ** 2 + (vs - start[1]) ** 2))
+            cv2.line(out, start, (int(us[k]), int(vs[k])), mark_color(i), 1)
+        x0, y0, x1, y1 = box
+        cv2.rectangle(out, (x0, y0), (x1 - 1, y1 - 1), (0, 0, 0), -1)
+        put_centered_text(out, str(i), c, scale, color=mark_color(i))
+        occupied[max(0, y0):max(0, y1), max(0, x0):max(0, x1)] = True
     return out, positions
