@@ -133,7 +133,7 @@ def test_an_object_against_a_wall_is_split_from_it_and_the_wall_listed():
 
 
 def test_a_structure_rising_above_the_height_limit_is_a_robot_not_an_object():
-    from omnimanip_cli.perception.synthetic import SceneObject, box, cylinder, yaw_pose
+    from omnimanip_cli.perception.synthetic import SceneObject, cylinder, yaw_pose
 
     column = SceneObject("robot base", cylinder(0.05, 0.5), yaw_pose(0.4, -0.15, 0.0), (0.8, 0.8, 0.8))
     can = SceneObject("can", cylinder(0.03, 0.1), yaw_pose(0.6, 0.05, 0.0), (0.15, 0.35, 0.85))
