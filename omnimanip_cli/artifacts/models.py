@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 CONTRACT_VERSION = 1
 
@@ -149,11 +149,14 @@ class InstancesArtifact(Artifact):
     skipped: list[str] = Field(default_factory=list, description="clusters dropped and why")
 
 
+PlanRole = Literal["active", "passive", "both"]
+
+
 class PlanObject(BaseModel):
     model_config = ConfigDict(extra="forbid")
     instance_id: int = Field(ge=1)
     label: str = Field(min_length=1)
-    role: Literal["active", "passive", "both"]
+    role: PlanRole
     unverified: str | None = Field(None, description="why this match was not checked against what the reasoner "
                                    "knows (a word it lacks, matched by elimination); null: a checked match")
 
@@ -201,7 +204,9 @@ class TaskPlanArtifact(Artifact):
 class MeshEntry(BaseModel):
     model_config = ConfigDict(extra="forbid")
     instance_id: int = Field(ge=1)
-    label: str | None = None
+    label: str | None = Field(None, description="the object's label, spelled as in task_plan.json (a plan "
+                              "object) or as the segment backend named it")
+    role: PlanRole | None = Field(None, description="the object's role in task_plan.json; null: not a task object")
     file: str = Field(description="PLY path relative to the run directory, world frame")
     vertices: int = Field(ge=0)
     faces: int = Field(ge=0)
@@ -227,7 +232,9 @@ class MeshesArtifact(Artifact):
 class ObjectPose(BaseModel):
     model_config = ConfigDict(extra="forbid")
     instance_id: int = Field(ge=1)
-    label: str | None = None
+    label: str | None = Field(None, description="spelled as in task_plan.json (a plan object) or as the "
+                              "segment backend named it")
+    role: PlanRole | None = Field(None, description="the object's role in task_plan.json; null: not a task object")
     T_world_canon: Mat4
     extents: Vec3 = Field(description="size along canonical x, y, z (z up), m")
     symmetry: Literal["rotational", "bilateral", "none"]
@@ -289,7 +296,7 @@ class InteractionDirection(BaseModel):
     v_world: Unit3
     caption: str = ""
     score: float = Field(0.0, description="relevance of the caption to the task, 0..1")
-    source: Literal["principal_axes", "uniform", "refine"] = "principal_axes"
+    source: Literal["principal_axes", "uniform", "part", "refine"] = "principal_axes"
 
 
 class DirectionsArtifact(Artifact):
@@ -319,11 +326,17 @@ class DistanceTerm(BaseModel):
     """|p_active - p_passive| (or the signed offset along ``along``) should be ``target`` within ``tolerance``."""
 
     model_config = ConfigDict(extra="forbid")
-    target: float = Field(ge=0, description="m")
+    target: float = Field(description="m; negative only along the passive direction (inside an opening)")
     tolerance: float = Field(gt=0, description="m")
     along: Literal["distance", "passive_direction"] = Field(
         "distance", description="distance: Euclidean; passive_direction: the active point sits ``target`` "
         "along the passive direction from the passive point (above an opening, in front of a handle)")
+
+    @model_validator(mode="after")
+    def _euclidean_is_not_negative(self) -> DistanceTerm:
+        if self.along == "distance" and self.target < 0:
+            raise ValueError("a Euclidean distance target cannot be negative")
+        return self
 
 
 class AngleTerm(BaseModel):

@@ -165,22 +165,19 @@ def upright_planes(points: np.ndarray, *, distance: float, min_length: float, up
                    max_planes: int = 4, iterations: int = 300, seed: int = 0) -> np.ndarray:
     """Points on large upright planes (a wall, a shelf's back, a board): RANSAC planes whose normal is
     within 20 deg of horizontal and whose inliers run at least ``min_length`` along them."""
-    import open3d as o3d
+    from omnimanip_cli.perception.ransac import ransac_plane
 
     up = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, float)
     on_plane = np.zeros(len(points), bool)
     rest = np.arange(len(points))
-    o3d.utility.random.seed(seed)
-    for _ in range(max_planes):
+    for k in range(max_planes):
         if len(rest) < 50:
             break
-        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points[rest]))
-        model, inl = pcd.segment_plane(distance_threshold=distance, ransac_n=3, num_iterations=iterations)
-        inl = np.asarray(inl, np.int64)
+        inl = ransac_plane(points[rest], distance, iterations, seed + k)
         if len(inl) < 50:
             break
-        n = np.asarray(model[:3]) / np.linalg.norm(model[:3])
         p = points[rest[inl]]
+        n = np.linalg.svd(p - p.mean(axis=0), full_matrices=False)[2][2]
         along = np.cross(n, up)
         length = float(np.ptp(p @ along)) if np.linalg.norm(along) > 1e-6 else 0.0
         if abs(n @ up) < np.sin(np.radians(20.0)) and length >= min_length:
