@@ -38,7 +38,9 @@ class GeometricSegmentParams(_Section):
                                  "is beyond it, m")
     border_band: float = Field(0.03, ge=0, description="a structure reaching beyond the region's edge is "
                                "removed this far inside its border too (a wall's inner face), m")
-    absent_reach: float = Field(0.3, gt=0, description="beyond the region means within this of a place "
+    absent_margin: float = Field(0.05, gt=0, description="the plane is seen absent at a place when a camera's "
+                                 "reading lies this far behind it (a ray past the edge; depth noise is less), m")
+    absent_reach: float = Field(0.08, gt=0, description="beyond the region means within this of a place "
                                 "where a camera saw the plane absent (the table's edge seen), m")
     height_cap_margin: float = Field(0.02, ge=0, description="points this close below max_height mark a "
                                      "structure that rises above it (a robot's links): never an object, m")
@@ -51,6 +53,8 @@ class GeometricSegmentParams(_Section):
                                    "this (fingers, pads) are the robot's; larger ones are objects it touches, m")
     keep_floating: bool = Field(True, description="keep a floating cluster that is no robot part (a held or "
                                 "hanging object, a marker), flagged; False skips it")
+    marker_size: float = Field(0.1, gt=0, description="a kept floating cluster no larger than this is flagged as "
+                               "a marker or held object (no mesh); a larger one is an object, m")
     max_float_height: float = Field(0.03, gt=0, description="a cluster whose lowest point is higher than this "
                                     "above the plane does not stand on it (gripper, arm) and is skipped, m")
     hidden_support_max_free: float = Field(0.4, ge=0, le=1, description="a floating cluster stands on the "

@@ -107,14 +107,14 @@ class SupportRegion:
 
 
 def _facing_up(points: np.ndarray, inliers: np.ndarray, near: np.ndarray, up: np.ndarray,
-               radius: float = 0.02, min_cos: float = 0.85) -> np.ndarray:
+               radius: float = 0.03, min_cos: float = 0.8) -> np.ndarray:
     """Which inliers lie on a surface facing up: an upright surface (a pedestal, a wall's foot) crossing the
     plane's slab has inliers too, on its side. Normals from the points near the slab (open3d, local PCA)."""
     import open3d as o3d
 
     idx = np.flatnonzero(near)
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points[idx]))
-    pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=20))
+    pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=40))
     cos = np.abs(np.asarray(pcd.normals) @ up)
     facing = np.zeros(len(points), bool)
     facing[idx] = cos >= min_cos
@@ -122,8 +122,8 @@ def _facing_up(points: np.ndarray, inliers: np.ndarray, near: np.ndarray, up: np
 
 
 def support_region(plane: Plane, points: np.ndarray, *, distance: float, seen_through, cell: float = 0.01,
-                   close_cells: int = 5, open_cells: int = 5, min_share: float = 0.2, pad: float = 0.6
-                   ) -> SupportRegion:
+                   close_cells: int = 5, open_cells: int = 5, min_share: float = 0.2, pad: float = 0.6,
+                   below: float = 0.05) -> SupportRegion:
     """The region of ``plane`` its inliers among ``points`` cover (see :class:`SupportRegion`).
 
     The inlier cells are closed over ``close_cells`` (sparse rows of a grazing view join up) and opened
@@ -131,7 +131,8 @@ def support_region(plane: Plane, points: np.ndarray, *, distance: float, seen_th
     of at least ``min_share`` of the largest one count (a table seen in two pieces behind an object),
     and the region is their convex hull: what stands on the table hides it, and a hull does not care.
     ``seen_through(world) -> bool``: world points some camera saw through (free space); a cell centre
-    seen through at the plane's height is where the plane is absent (beyond the table's edge).
+    seen through at the plane's height, or one over points seen ``below`` the plane, is where the plane is
+    absent (beyond the table's edge); isolated such cells (sensor noise) are dropped.
     """
     import cv2
 
@@ -166,7 +167,14 @@ def support_region(plane: Plane, points: np.ndarray, *, distance: float, seen_th
     outside = cv2.distanceTransform(1 - region, cv2.DIST_L2, 5) * cell
     centres = origin + (np.indices(shape).reshape(2, -1).T + 0.5) * cell
     world = T[:3, 3] + centres @ T[:3, :2].T - 0.002 * plane.normal  # just below the surface: a table hides it
-    absent = np.asarray(seen_through(world), bool).reshape(shape) & (region == 0)
+    absent = np.asarray(seen_through(world), bool).reshape(shape)
+    below = h < -below
+    if below.any():  # seen under the plane's height there: the floor, a pedestal's foot, the table's side
+        bij = np.floor((xy[below] - origin) / cell).astype(np.int64)
+        absent[bij[:, 0], bij[:, 1]] = True
+    # isolated cells are sensor noise (a reading behind the table at a grazing angle), not an edge seen
+    absent = cv2.morphologyEx(absent.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
+    absent &= region == 0
     if absent.any():
         to_absent = cv2.distanceTransform((~absent).astype(np.uint8), cv2.DIST_L2, 5) * cell
     else:

@@ -325,7 +325,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     removed = np.zeros(len(pts), bool)
     if params.workspace_from_plane:
         region = support_region(plane, pts, distance=params.plane_distance,
-                                seen_through=surely_seen_through(frames, params.merge_margin))
+                                seen_through=surely_seen_through(frames, params.absent_margin))
         ws = border_structures(pts, above, region, margin=params.border_margin, band=params.border_band,
                                absent_reach=params.absent_reach, max_extent=params.max_extent,
                                eps=params.cluster_eps, min_points=params.min_points)
@@ -427,9 +427,11 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         if max(pixels.values()) < params.min_mask_pixels:
             inst.flagged = (f"seen by at most {max(pixels.values())} pixels in any camera "
                             f"(min_mask_pixels={params.min_mask_pixels})")
-        elif iid - 1 in floated:
+        elif iid - 1 in floated and _extent(p) <= params.marker_size:
+            # a small floating thing is a marker (or a held object): flagged, so no stage builds on it; a larger
+            # one (a lid held above its box) is an object like any other
             inst.flagged = (f"floats {floated[iid - 1]:.3f} m above the plane with the space below it seen through: "
-                            "a held or hanging object, or a marker")
+                            "a marker or a held object")
         elif iid - 1 in cut_by_border:
             inst.flagged = "cut by the image border in every camera that sees it: partly out of view"
         instances.append(inst)

@@ -35,14 +35,15 @@ def in_box(points: np.ndarray, lo: list[float] | None, hi: list[float] | None) -
 
 
 def border_structures(points: np.ndarray, above: np.ndarray, region: SupportRegion, *, margin: float,
-                      band: float, absent_reach: float, max_extent: float, eps: float, min_points: int
-                      ) -> Workspace:
+                      band: float, absent_reach: float, max_extent: float, eps: float, min_points: int,
+                      beyond_share: float = 0.3, piece_gap: float = 0.07) -> Workspace:
     """Points of ``above`` that stand on the region, less what stands beyond its seen edge and the
     structures reaching from there into a ``band`` along the border (their part inside the band).
 
     A point is beyond the edge when its footprint lies more than ``margin`` outside the region and
-    within ``absent_reach`` of where a camera saw the plane absent. A structure along the border that
-    runs longer than ``max_extent`` (a wall, a rim: no object on the table is that large) goes too,
+    within ``absent_reach`` of where a camera saw the plane absent; a structure goes when at least
+    ``beyond_share`` of it is beyond (a few noisy readings past an occluded border are not). One that
+    runs along the border longer than ``max_extent`` (a wall, a rim: no object is that large) goes too,
     wherever the cameras saw beyond it or not. Every removed structure of at least ``min_points``
     points is listed with its place and size.
     """
@@ -52,17 +53,35 @@ def border_structures(points: np.ndarray, above: np.ndarray, region: SupportRegi
     idx = np.flatnonzero(beyond | near)
     removed = beyond.copy()
     skipped: list[str] = []
+    hugging: list[np.ndarray] = []  # components lying along the border, kept for now
+    structure = np.zeros(len(points), bool)  # the removed structures (not stray readings beyond the edge)
     for c in euclidean_clusters(points[idx], eps):
         members = idx[c.indices]
         out = beyond[members]
         p = points[members]
         long = float(np.max(p.max(axis=0) - p.min(axis=0))) > max_extent
-        if not out.any() and not long:
-            continue  # along the border but not reaching beyond it: an object at the table's edge
+        if out.sum() < beyond_share * len(members) and not long:
+            hugging.append(members)  # along the border, hardly beyond it: an object at the table's edge, or
+            continue                 # a piece of a wall seen apart from the rest (decided below)
         removed[members] = True
+        structure[members] = True
         if len(members) >= min_points:
             size = np.round(p.max(axis=0) - p.min(axis=0), 2).tolist()
             skipped.append(f"structure of {len(members)} points at {np.round(p.mean(axis=0), 3).tolist()}, "
                            f"{size} m: {int(out.sum())} points beyond the support plane's seen edge, "
                            f"{int((~out).sum())} along its border (wall, rim, robot base or background)")
+    # a piece that lies wholly along the border next to a removed structure is more of that wall or rim
+    walls = points[structure & (inside > -4 * band)]
+    if len(walls):
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(walls)
+        for members in hugging:
+            whole = float(np.mean(inside[members] < band)) >= 0.8
+            if whole and np.isfinite(tree.query(points[members], distance_upper_bound=piece_gap)[0]).any():
+                removed[members] = True
+                if len(members) >= min_points:
+                    p = points[members]
+                    skipped.append(f"structure of {len(members)} points at {np.round(p.mean(axis=0), 3).tolist()}: "
+                                   "lies along the support plane's border next to a removed wall or rim")
     return Workspace(candidate=above & ~removed, skipped=skipped)

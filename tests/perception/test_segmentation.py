@@ -113,7 +113,7 @@ def _wall_scene(extra=()):
     from omnimanip_cli.perception.synthetic import SceneObject, box, yaw_pose
 
     wall = SceneObject("wall", box(0.02, 1.0, 0.12), yaw_pose(0.99, 0.0, 0.0), (0.6, 0.6, 0.62))
-    cab = SceneObject("cabinet", box(0.2, 0.24, 0.17), yaw_pose(0.88, 0.05, 0.0), (0.3, 0.7, 0.3))
+    cab = SceneObject("cabinet", box(0.2, 0.24, 0.17), yaw_pose(0.88, 0.3, 0.0), (0.3, 0.7, 0.3))
     frames, labels = render_views(SyntheticScene(objects=[wall, cab, *extra]), 200, 150, elevations=(40.0, 60.0),
                                   azimuths=(180.0, 200.0), distance=1.1)
     return frames, labels
@@ -123,7 +123,7 @@ def test_an_object_against_a_wall_is_split_from_it_and_the_wall_listed():
     frames, _ = _wall_scene()
     seg = segment_scene(frames, GeometricSegmentParams())
     tall = [i for i in seg.instances if i.shape.height > 0.15]
-    assert len(tall) == 1 and abs(tall[0].shape.center[0] - 0.88) < 0.04, seg.skipped
+    assert len(seg.instances) == 1 and len(tall) == 1 and abs(tall[0].shape.center[0] - 0.88) < 0.04, seg.skipped
     assert tall[0].shape.extents[0] < 0.3  # the cabinet alone, not cabinet and wall
     assert any("structure" in s and "border" in s for s in seg.skipped), seg.skipped
     # the old fixed box (still an option) keeps everything beyond x = 0.95 out, the cabinet's back too

@@ -93,14 +93,14 @@ def rival(spec: NounSpec, c: ObjectCandidate, kb: Knowledge, exclude: tuple[str,
 
 
 def descriptor_cost(spec: NounSpec, colour: str | None, c: ObjectCandidate, kb: Knowledge,
-                    exclude: tuple[str, ...] = ()) -> float:
+                    exclude: tuple[str, ...] = (), carrier: bool = True) -> float:
     """Shape cost plus the explained-away excess, colour and flag; a known label decides alone.
     ``exclude``: nouns that are no rivals (the other nouns a substance names)."""
     if c.label:
         known = c.label.lower().strip()
         return 0.0 if known == spec.name or known in spec.synonyms else LABEL_COST
     cost = shape_cost(spec, c) + rival(spec, c, kb, exclude)[0]
-    if spec.part and cost > CARRIER_COST and carries(spec, c) and not _explained(spec, c, kb):
+    if carrier and spec.part and cost > CARRIER_COST and carries(spec, c) and not _explained(spec, c, kb):
         cost = CARRIER_COST
     seen = kb.colour_of(c.color_name.lower())
     if colour is not None and seen != colour:
@@ -158,9 +158,9 @@ def stands_on(c: ObjectCandidate, support: ObjectCandidate) -> bool:
     return horizontal <= footprint and c.bbox_min[2] >= support.bbox_max[2] - 0.02 and c.center[2] > support.center[2]
 
 
-def _phrase_cost(phrase: NounPhrase, c: ObjectCandidate, kb: Knowledge) -> tuple[float, str]:
+def _phrase_cost(phrase: NounPhrase, c: ObjectCandidate, kb: Knowledge, carrier: bool = True) -> tuple[float, str]:
     """Lowest cost over the phrase's candidate nouns (a substance names several) and the noun chosen."""
-    return min((descriptor_cost(kb.noun(n), phrase.colour, c, kb, phrase.nouns), n) for n in phrase.nouns)
+    return min((descriptor_cost(kb.noun(n), phrase.colour, c, kb, phrase.nouns, carrier), n) for n in phrase.nouns)
 
 
 def _describe(c: ObjectCandidate) -> str:
@@ -216,8 +216,10 @@ def _assign(group: list[str], slots: dict[str, NounPhrase], candidates: list[Obj
     total = cost.copy()  # plus relations: what the assignment minimises
     nouns: dict[tuple[int, int], str] = {}
     for i, slot in enumerate(group):
+        # a part is matched to the instance carrying it only when no instance shows the part itself
+        itself = any(_phrase_cost(slots[slot], c, kb, carrier=False)[0] <= max_cost for c in free)
         for j, c in enumerate(free):
-            value, noun = _phrase_cost(slots[slot], c, kb)
+            value, noun = _phrase_cost(slots[slot], c, kb, carrier=not itself)
             relation = 0.0
             if slot in relations and relations[slot][1] in matches:
                 rel, anchor_slot = relations[slot]
