@@ -4,7 +4,7 @@ principal_axes: the six signed canonical axes, the primary (up) first; uniform: 
 the sphere (a Fibonacci lattice), the paper's Table 3 ablation. Part directions (a handle side's normal, a
 hinge line) join both. Facts are what the geometry says a direction points along: "up", "down",
 "towards:<candidate>" (and its tags), "from:<candidate>" (from it through the centre: the way up when that
-candidate is the lower end), "stick", "front", "back", "hinge".
+candidate is the lower end), "stick", "front", "back", "hinge", "outward" (out of a plate's outer face).
 """
 
 from __future__ import annotations
@@ -29,6 +29,17 @@ class DirectionCandidate:
     facts: list[str] = field(default_factory=list)
 
 
+HANDLE_APPROACH_DEG = 50.0  # a handle is grasped from outside with the hand leaning this far from vertical
+
+
+def handle_approach(outward: np.ndarray) -> np.ndarray:
+    """The approach onto a handle from outside it: down, leaning towards the body (the handle's outward normal
+    reversed) by HANDLE_APPROACH_DEG; fingers then close across the bar."""
+    a = np.radians(HANDLE_APPROACH_DEG)
+    v = np.cos(a) * np.array([0.0, 0.0, -1.0]) - np.sin(a) * np.asarray(outward, float)
+    return v / np.linalg.norm(v)
+
+
 def uniform_directions(n: int) -> np.ndarray:
     """``n`` unit vectors spread evenly on the sphere (Fibonacci lattice), deterministic."""
     k = np.arange(n) + 0.5
@@ -45,8 +56,14 @@ def _named_facts(parts: ObjectParts) -> list[tuple[str, np.ndarray]]:
         out.append(("stick", parts.long_axis))
     if parts.front is not None:
         out += [("front", parts.front), ("back", -parts.front)]
+    handle = parts.get("handle")
+    if handle is not None and handle.normal is not None and "stick" not in handle.tags and not parts.boxy:
+        out.append(("handle_approach", handle_approach(handle.normal)))
     if parts.hinge is not None:
         out.append(("hinge", parts.hinge.axis))
+        panel = parts.get("panel_push")
+        if panel is not None and panel.normal is not None:
+            out.append(("outward", panel.normal))
     return out
 
 
@@ -78,8 +95,15 @@ def direction_candidates(parts: ObjectParts, sampling: str, n_uniform: int) -> l
     if parts.front is not None:
         out += [DirectionCandidate("front", parts.front.copy(), "part"),
                 DirectionCandidate("back", -parts.front, "part")]
+    handle = parts.get("handle")
+    if handle is not None and handle.normal is not None and "stick" not in handle.tags and not parts.boxy:
+        # a vessel's handle; a box's handle (a drawer's) is grasped from above and pulled straight out
+        out.append(DirectionCandidate("handle_approach", handle_approach(handle.normal), "part"))
     if parts.hinge is not None:
         out.append(DirectionCandidate("hinge", parts.hinge.axis.copy(), "part"))
+        panel = parts.get("panel_push")
+        if panel is not None and panel.normal is not None:
+            out.append(DirectionCandidate("outward", panel.normal.copy(), "part"))  # out of the plate's outer face
     for d in out:
         d.facts = facts_of(d.v, parts)
         if d.source == "part" and d.key not in d.facts:

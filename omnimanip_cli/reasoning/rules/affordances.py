@@ -46,8 +46,11 @@ class Affordances:
             return list(table[part])
         return list(table.get("default", []))
 
-    def direction_selectors(self, action: str, role: str) -> list[str]:
-        return list(self.data.get("directions", {}).get(action, {}).get(role, []))
+    def direction_selectors(self, action: str, role: str, part: str | None = None) -> list[str]:
+        table = self.data.get("directions", {}).get(action, {}).get(role, [])
+        if isinstance(table, dict):  # by the part the stage names, like points
+            return list(table.get(part, table.get("default", [])) if part else table.get("default", []))
+        return list(table)
 
     def templates(self, action: str) -> list[dict[str, Any]]:
         return list(self.data.get("constraints", {}).get(action, []))
@@ -122,7 +125,7 @@ def _caption(facts: list[str]) -> str:
 
 def caption_directions_by_rules(request: CaptionDirectionsRequest, aff: Affordances) -> CaptionDirectionsAnswer:
     role = "active" if request.stage.active == request.object else "passive"
-    selectors = aff.direction_selectors(request.stage.action, role)
+    selectors = aff.direction_selectors(request.stage.action, role, request.stage.part if role == "passive" else None)
     out = []
     for axis in request.axes:
         score = UNLISTED_SCORE
@@ -145,12 +148,9 @@ def propose_constraints_by_rules(request: ProposeConstraintsRequest, aff: Afford
         if t["kind"] not in request.kinds:
             continue
         needs = t.get("needs")
-        if needs:
-            p_dir_refs = [r for r in request.passive_directions if needs in r.name.split(",")][:1]
-            if not p_dir_refs:
-                continue  # e.g. a hinge arc for an object with no hinge found
-        else:
-            p_dir_refs = _best(request.passive_directions, 1)
+        if needs and not any(needs in r.name.split(",") for r in request.passive_directions):
+            continue  # e.g. a hinge arc for an object with no hinge found
+        p_dir_refs = _best(request.passive_directions, 1)
         d, d_tol = t.get("distance", [None, 0.02])
         angle, a_tol = t.get("angle", [None, 15.0])
         a_points = [None] if gripper else [p.id for p in request.active_points[:2]]
