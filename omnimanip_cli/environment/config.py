@@ -1,16 +1,109 @@
-"""Typed configuration of the execute stage (the environment it runs in, closed-loop execution)."""
+"""Typed configuration of the execute stage (the environment it runs in, closed-loop execution).
+
+Sub-sections: ``tracking`` (the 6D pose tracker), ``sim`` (the simulated backend and its evaluation
+devices, off by default).
+"""
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+class TrackingConfig(_Section):
+    rate_hz: float = Field(5.0, gt=0, description="tracker updates per second of environment time (each one "
+                           "observes every camera)")
+    max_width: int = Field(320, ge=32, description="depth images are subsampled to at most this width")
+    voxel: float = Field(0.004, gt=0, description="voxel size of the observed cloud, m")
+    model_points: int = Field(1500, ge=50, description="surface samples of each object's mesh")
+    crop_margin: float = Field(0.03, ge=0, description="observed points this far outside an object's predicted "
+                               "box are ignored, m")
+    correspondence: list[float] = Field([0.02, 0.01, 0.006], min_length=1, description="ICP passes: the "
+                                        "largest point-to-plane correspondence distance of each, m")
+    iterations: int = Field(12, ge=1, description="ICP iterations per pass")
+    recrops: int = Field(3, ge=0, description="crop again around the new estimate this often while it moves")
+    min_points: int = Field(25, ge=3, description="fewer observed points than this: the object is not seen")
+    max_points: int = Field(600, ge=10, description="at most this many observed points per object and update "
+                            "(an even random subset after the voxel grid): ICP's cost stays bounded for a large object")
+    min_fitness: float = Field(0.3, ge=0, le=1, description="share of cropped points within the finest "
+                               "correspondence distance below which the object is lost (recovery search)")
+    recover_radius: float = Field(0.12, ge=0, description="a lost object (not one in the hand) is searched for "
+                                  "this far around its last pose, m (0: no search)")
+    recover_clusters: int = Field(3, ge=1, description="the best places found there each seed one fit")
+    plane_margin: float = Field(0.004, ge=0, description="points this close to the support plane are the "
+                                "table, m")
+    smoothing: float = Field(0.5, gt=0, le=1, description="weight of a new measurement that moved less than the "
+                             "re-target thresholds (sensor noise); a larger move is taken as it is")
+
+
+class DisplaceDevice(_Section):
+    """Evaluation device: teleport one object horizontally (the target moves under the robot)."""
+
+    enabled: bool = False
+    object: str | None = Field(None, description="simulator object name; null: the passive object of the "
+                               "stage it fires at (from the task's expected stages)")
+    distance: float = Field(0.05, ge=0, description="m")
+    direction_deg: float | None = Field(None, description="world azimuth of the push; null: drawn from the "
+                                        "scene seed")
+    at_time: float | None = Field(None, ge=0, description="fire at this environment time (s)")
+    at_stage: int | None = Field(-1, description="fire when this stage starts (-1: the last stage), after "
+                                 "after_seconds; used when at_time is null")
+    after_seconds: float = Field(0.5, ge=0)
+
+
+class SlipDevice(_Section):
+    """Evaluation device: the held object's friction drops for a while, so it slips in (or out of) the hand."""
+
+    enabled: bool = False
+    at_time: float | None = Field(None, ge=0)
+    at_stage: int | None = Field(-1, description="fire when this stage starts (-1: the last stage)")
+    after_seconds: float = Field(0.5, ge=0)
+    friction_scale: float = Field(0.001, gt=0, le=1, description="factor on the held object's friction")
+    seconds: float = Field(1.0, gt=0, description="how long the friction stays low")
+
+
+class SimExecuteConfig(_Section):
+    image_size: list[int] | None = Field(None, min_length=2, max_length=2, description="WIDTH, HEIGHT of "
+                                         "the rebuilt scene's cameras; null: the capture's")
+    depth_noise: str | None = Field(None, description="sensor noise of every observation during the episode: "
+                                    "none | realsense | heavy; null: the capture's (RUN/sim/scene.json)")
+    displace: DisplaceDevice = DisplaceDevice()
+    slip: SlipDevice = SlipDevice()
+
+
 class ExecuteConfig(_Section):
     backend: str = Field("sim", description="sim (rebuild RUN/sim/scene.json in MuJoCo) | python (an Environment "
                          "handed in through omnimanip_cli.execute(run_dir, env))")
-    closed_loop: bool = Field(True, description="track object poses and re-solve; false: follow the first plan")
+    closed_loop: bool = Field(True, description="track object poses, re-target and re-plan; false: follow the "
+                              "first plan unchanged (open loop)")
     max_replans: int = Field(2, ge=0, description="re-perceive and re-plan a failed stage at most this often")
+    control_dt: float = Field(0.02, gt=0, description="seconds between pose commands (waypoints are "
+                              "interpolated in between)")
+    max_speed: float = Field(0.3, gt=0, description="TCP speed limit, m/s (slower than planned if needed)")
+    max_turn_speed: float = Field(1.5, gt=0, description="TCP rotation speed limit, rad/s")
+    gripper_seconds: float = Field(0.5, gt=0, description="a full-stroke gripper change is ramped over this")
+    gripper_hold: float = Field(0.4, ge=0, description="wait after a gripper change")
+    empty_opening: float = Field(0.025, ge=0, le=1, description="a closed gripper this far open or less holds "
+                                 "nothing (0..1 of the stroke)")
+    retreat: float = Field(0.10, ge=0, description="before re-perceiving, open and rise this far, m")
+    settle_seconds: float = Field(0.5, ge=0, description="wait after the last waypoint before judging")
+    resolve_translation: float = Field(0.015, gt=0, description="a tracked pose this far from the one the plan "
+                                       "assumed, in two updates in a row, re-targets the remaining waypoints, m")
+    resolve_rotation_deg: float = Field(8.0, gt=0, description="the same for rotation, degrees")
+    correction_speed: float = Field(0.15, gt=0, description="a re-target is blended in at this speed, m/s")
+    in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked farther than this from its "
+                                     "grasp is a tracking error, not a slip (a slip that far drops it), m")
+    in_hand_max_turn_deg: float = Field(30.0, gt=0, description="the same for rotation, degrees")
+    frame_interval: float = Field(0.5, gt=0, description="camera images are kept in log.npz this often (s)")
+    tracking: TrackingConfig = TrackingConfig()
+    sim: SimExecuteConfig = SimExecuteConfig()
+
+    @model_validator(mode="after")
+    def _correspondence_decreasing(self) -> ExecuteConfig:
+        c = self.tracking.correspondence
+        if any(b > a for a, b in zip(c, c[1:])) or min(c) <= 0:
+            raise ValueError("tracking.correspondence must be positive and not increasing")
+        return self

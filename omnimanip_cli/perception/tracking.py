@@ -1,0 +1,362 @@
+"""6D pose tracking of known objects from depth: point-to-plane ICP against each object's mesh.
+
+Each update takes one observation (every camera, the wrist camera included), back-projects the
+depth subsampled to about ``max_width`` pixels across, drops the support plane and regions the
+caller excludes (the robot's own hand), and for each object:
+
+1. crops the cloud to the object's predicted box (plus a margin), keeps the points that lie closer
+   to this object's surface than to any other tracked object's, voxel-downsamples them;
+2. runs point-to-plane ICP (open3d, Tukey loss) from the predicted pose through passes of shrinking
+   correspondence distance, and crops again around the new estimate while it keeps moving;
+3. when too few cropped points fit the mesh (the object jumped, or was pushed), searches around the
+   last pose, in the support plane: the model shifted over a grid of rings out to ``recover_radius``
+   is scored by the observed points on its surface, the best few seed an ICP, the fit with the most
+   inliers wins (not for a held object: it is where the hand is).
+
+An object resting on the support plane (every object not in ``held``) is tracked in the plane: its
+height and tilt stay as predicted, only its position along the plane and its turn about the plane's
+normal follow the data. That removes what a partial view leaves unconstrained (a cup's vertical
+walls say nothing of its height once the hand hides its rim). A held object is tracked in 6D.
+A body of revolution (symmetry ``rotational``) keeps its predicted rotation about its own axis: ICP
+cannot observe it, and a drifting yaw would turn every target defined relative to the object.
+
+Poses map canonical coordinates to the world (``T_world_object``), as poses.json does. A reconstructed
+mesh does not fit the data it came from exactly (its completed back, its smoothing): the first fit of
+each object anchors an offset, and the tracker reports the initial pose moved by the tracked motion,
+so an object that has not moved reads exactly where perception put it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import open3d as o3d
+import trimesh
+from scipy.spatial import cKDTree
+
+from omnimanip_cli.environment.config import TrackingConfig
+from omnimanip_cli.environment.protocol import CameraFrame, Observation
+from omnimanip_cli.geometry.camera import backproject_pixels
+from omnimanip_cli.geometry.transforms import axis_angle, invert, rotation_between
+from omnimanip_cli.perception.pointcloud import voxel_downsample
+
+_REG = o3d.pipelines.registration
+
+
+@dataclass
+class ObjectModel:
+    """An object's surface samples and normals in its canonical frame."""
+
+    name: str
+    points: np.ndarray  # (N, 3)
+    normals: np.ndarray  # (N, 3)
+    symmetry: str = "none"
+    tree: cKDTree = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.tree = cKDTree(self.points)
+        self.lo = self.points.min(axis=0)
+        self.hi = self.points.max(axis=0)
+
+
+def object_model(name: str, vertices: np.ndarray, faces: np.ndarray, symmetry: str = "none",
+                 samples: int = 1500, seed: int = 0) -> ObjectModel:
+    """Surface samples of a canonical-frame mesh (evenly spread, with the faces' outward normals)."""
+    mesh = trimesh.Trimesh(np.asarray(vertices, float), np.asarray(faces, np.int64), process=False)
+    if len(mesh.faces) == 0:
+        raise ValueError(f"{name}: the mesh has no faces to track")
+    points, face_index = trimesh.sample.sample_surface_even(mesh, samples, seed=seed)
+    if len(points) < samples // 2:  # even sampling may return fewer; top up with plain sampling
+        more, more_index = trimesh.sample.sample_surface(mesh, samples - len(points), seed=seed)
+        points, face_index = np.vstack([points, more]), np.concatenate([face_index, more_index])
+    return ObjectModel(name, np.asarray(points, float), np.asarray(mesh.face_normals[face_index], float), symmetry)
+
+
+@dataclass
+class ExclusionBox:
+    """Observed points inside this box (pose of its centre, half extents) are ignored (e.g. the hand)."""
+
+    T_world_box: np.ndarray
+    half_extents: np.ndarray
+
+
+@dataclass
+class TrackResult:
+    name: str
+    pose: np.ndarray  # T_world_object after the update (the prediction when not seen)
+    seen: bool
+    points: int  # observed points used
+    fitness: float  # share of them within the finest correspondence distance
+    rmse: float
+    recovered: bool = False
+
+
+def observed_cloud(frames: list[CameraFrame], max_width: int) -> np.ndarray:
+    """World points of every camera's depth, each image subsampled to at most ``max_width`` across."""
+    clouds = []
+    for f in frames:
+        s = max(1, int(np.ceil(f.width / max_width)))
+        K = np.asarray(f.K, float)
+        K_sub = np.array([[K[0, 0] / s, 0, K[0, 2] / s], [0, K[1, 1] / s, K[1, 2] / s], [0, 0, 1]])
+        cam, _ = backproject_pixels(np.asarray(f.depth)[::s, ::s], K_sub)
+        T = np.asarray(f.T_world_cam, float)
+        clouds.append(_rotate(cam, T[:3, :3]) + T[:3, 3])
+    return np.concatenate(clouds) if clouds else np.zeros((0, 3))
+
+
+def _rotate(points: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """``points @ R.T`` column by column: a threaded BLAS product of a 3-column array gains nothing and, on
+    a loaded machine, stalled for tens of milliseconds (47 ms against 1 ms, measured in the tracker)."""
+    return points[:, :1] * R[:, 0] + points[:, 1:2] * R[:, 1] + points[:, 2:3] * R[:, 2]
+
+
+def _to_local(points: np.ndarray, T_world_frame: np.ndarray) -> np.ndarray:
+    """World points in the frame's coordinates."""
+    return _rotate(points - T_world_frame[:3, 3], T_world_frame[:3, :3].T)
+
+
+def _inside(points: np.ndarray, T_world_frame: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    local = _to_local(points, T_world_frame)
+    return np.all((local >= lo) & (local <= hi), axis=1)
+
+
+def _in_plane(T_new: np.ndarray, T_prior: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """``T_prior`` moved by the part of the change to ``T_new`` that keeps it on the plane: the
+    translation along the plane and the rotation about its normal."""
+    delta = T_new @ invert(T_prior)
+    n = normal / np.linalg.norm(normal)
+    # the rotation about n closest to delta's: twist of delta's rotation about n
+    R = delta[:3, :3]
+    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(n, a)
+    u /= np.linalg.norm(u)
+    v = R @ u
+    v -= n * float(n @ v)
+    angle = float(np.arctan2(n @ np.cross(u, v), u @ v))
+    twist = axis_angle(n, angle)
+    out = np.eye(4)
+    out[:3, :3] = twist @ T_prior[:3, :3]
+    centre = T_prior[:3, 3]
+    moved = delta[:3, :3] @ centre + delta[:3, 3]
+    step = moved - centre
+    out[:3, 3] = centre + step - n * float(n @ step)
+    return out
+
+
+def _keep_axis_rotation(T_new: np.ndarray, T_prior: np.ndarray) -> np.ndarray:
+    """``T_new``'s position and axis tilt with ``T_prior``'s rotation about the object's own z axis."""
+    out = T_new.copy()
+    out[:3, :3] = rotation_between(T_prior[:3, 2], T_new[:3, 2]) @ T_prior[:3, :3]
+    return out
+
+
+class PoseTracker:
+    """Tracks the poses of a fixed set of objects over observations."""
+
+    def __init__(self, models: dict[str, ObjectModel], poses: dict[str, np.ndarray], config: TrackingConfig,
+                 plane: tuple[np.ndarray, float] | None = None) -> None:
+        missing = sorted(set(models) - set(poses))
+        if missing:
+            raise ValueError(f"no initial pose for tracked objects {missing}")
+        self.models = models
+        self.poses = {k: np.asarray(poses[k], float).copy() for k in models}
+        self.config = config
+        self.plane = (np.asarray(plane[0], float), float(plane[1])) if plane is not None else None
+        self.updates = 0
+        self.object_updates = 0
+        self.seconds = 0.0
+        self._offset: dict[str, np.ndarray] = {}  # fitted frame = reported frame @ offset, from the first fit
+        self._targets = {}
+        for name, m in models.items():
+            pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(m.points))
+            pc.normals = o3d.utility.Vector3dVector(m.normals)
+            self._targets[name] = pc
+
+    @property
+    def hz_per_object(self) -> float | None:
+        """Object updates per second of tracker computation (rendering not counted)."""
+        return self.object_updates / self.seconds if self.seconds > 0 else None
+
+    def set_pose(self, name: str, pose: np.ndarray) -> None:
+        self.poses[name] = np.asarray(pose, float).copy()
+
+    def update(self, obs: Observation, predicted: dict[str, np.ndarray] | None = None,
+               exclude: list[ExclusionBox] | None = None, only: list[str] | None = None,
+               held: set[str] | frozenset[str] = frozenset()) -> dict[str, TrackResult]:
+        """Track every object (or those in ``only``) from ``obs``. ``predicted`` overrides the last poses as
+        ICP starts (a held object moves with the hand); objects in ``held`` are tracked in 6D, the others
+        on the support plane (when one is known)."""
+        t0 = time.perf_counter()
+        cfg = self.config
+        points = observed_cloud(list(obs.cameras.values()), cfg.max_width)
+        if self.plane is not None and len(points):
+            normal, offset = self.plane
+            points = points[points @ normal + offset > cfg.plane_margin]
+        for box in exclude or []:
+            points = points[~_inside(points, box.T_world_box, -box.half_extents, box.half_extents)]
+        names = [n for n in self.models if only is None or n in only]
+        reported = {n: np.asarray((predicted or {}).get(n, self.poses[n]), float) for n in self.models}
+        priors = {n: self._to_fit(n, T) for n, T in reported.items()}
+        results = {}
+        for name in names:
+            planar = self.plane is not None and name not in held
+            fit = self._track_one(name, points, priors, planar)
+            if fit.seen and name not in self._offset:
+                self._offset[name] = invert(reported[name]) @ fit.pose  # anchor: no motion yet
+            priors[name] = fit.pose
+            fit.pose = self._from_fit(name, fit.pose)
+            results[name] = fit
+            self.poses[name] = fit.pose
+        self.updates += 1
+        self.object_updates += len(names)
+        self.seconds += time.perf_counter() - t0
+        return results
+
+    def _to_fit(self, name: str, T: np.ndarray) -> np.ndarray:
+        return T @ self._offset[name] if name in self._offset else T
+
+    def _from_fit(self, name: str, T: np.ndarray) -> np.ndarray:
+        return T @ invert(self._offset[name]) if name in self._offset else T
+
+    # -- one object -----------------------------------------------------------------------------
+    def _own_points(self, name: str, points: np.ndarray, T: np.ndarray, priors: dict[str, np.ndarray],
+                    margin: float) -> np.ndarray:
+        m = self.models[name]
+        sel = points[_inside(points, T, m.lo - margin, m.hi + margin)]
+        if len(sel) == 0:
+            return sel
+        sel = sel[voxel_downsample(sel, self.config.voxel)]
+        local = _to_local(sel, T)
+        mine, _ = m.tree.query(local)
+        keep = np.ones(len(sel), bool)
+        for other, om in self.models.items():
+            if other == name:
+                continue
+            To = priors[other]
+            near = _inside(sel, To, om.lo - 0.02, om.hi + 0.02)
+            if not near.any():
+                continue
+            theirs, _ = om.tree.query(_to_local(sel[near], To))
+            idx = np.flatnonzero(near)
+            keep[idx[theirs < mine[near]]] = False
+        sel = sel[keep]
+        if len(sel) > self.config.max_points:  # seeded: the same cloud gives the same subset
+            sel = sel[np.random.default_rng(len(sel)).choice(len(sel), self.config.max_points, replace=False)]
+        return sel
+
+    def _translate(self, name: str, points: np.ndarray, T_init: np.ndarray, planar: bool, steps: int = 8
+                   ) -> np.ndarray:
+        """Point-to-plane alignment by translation only: a large shift seen by full ICP on a mostly round
+        object turns it about its axis (a cylinder's rotation is free), after which a small feature
+        (a handle) can no longer pull it back."""
+        m = self.models[name]
+        T = T_init.copy()
+        for _ in range(steps):
+            local = _to_local(points, T)
+            dist, idx = m.tree.query(local, distance_upper_bound=self.config.correspondence[0])
+            ok = np.isfinite(dist)
+            if ok.sum() < 3:
+                break
+            n, r = m.normals[idx[ok]], np.einsum("ij,ij->i", m.normals[idx[ok]], local[ok] - m.points[idx[ok]])
+            shift = np.linalg.solve(n.T @ n + 1e-6 * np.eye(3), -n.T @ r)  # move the points by shift (canonical)
+            world = -T[:3, :3] @ shift
+            if planar:
+                world -= self.plane[0] * float(self.plane[0] @ world)  # type: ignore[index]
+            T[:3, 3] += world
+            if np.linalg.norm(shift) < 2e-4:
+                break
+        return T
+
+    def _icp(self, name: str, points: np.ndarray, T_init: np.ndarray, planar: bool
+             ) -> tuple[np.ndarray, float, float]:
+        cfg = self.config
+        source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+        T_world = self._translate(name, points, T_init, planar)
+        criteria = _REG.ICPConvergenceCriteria(max_iteration=cfg.iterations)
+        result = None
+        for dist in cfg.correspondence:
+            est = _REG.TransformationEstimationPointToPlane(_REG.TukeyLoss(k=dist))
+            # ICP maps the observed world points into the canonical frame
+            result = _REG.registration_icp(source, self._targets[name], dist, invert(T_world), est, criteria)
+            T_world = invert(np.asarray(result.transformation))
+            if planar:
+                T_world = _in_plane(T_world, T_init, self.plane[0])  # type: ignore[index]
+        assert result is not None
+        if planar:  # the fit of the projected pose
+            result = _REG.evaluate_registration(source, self._targets[name], cfg.correspondence[-1], invert(T_world))
+        return T_world, float(result.fitness), float(result.inlier_rmse)
+
+    def _fit(self, name: str, points: np.ndarray, T_start: np.ndarray, priors: dict[str, np.ndarray],
+             planar: bool) -> tuple[np.ndarray, int, float, float]:
+        cfg = self.config
+        T, fitness, rmse, used = T_start, 0.0, np.inf, 0
+        for _ in range(cfg.recrops + 1):
+            own = self._own_points(name, points, T, priors, cfg.crop_margin)
+            if len(own) < cfg.min_points:
+                return T, len(own), 0.0, np.inf
+            T_new, fitness, rmse = self._icp(name, own, T, planar)
+            used = len(own)
+            moved = np.linalg.norm(T_new[:3, 3] - T[:3, 3])
+            T = T_new
+            if moved < 0.5 * cfg.crop_margin:
+                break
+        return T, used, fitness, rmse
+
+    def _recover(self, name: str, points: np.ndarray, prior: np.ndarray, priors: dict[str, np.ndarray],
+                 planar: bool) -> tuple[np.ndarray, int, float, float] | None:
+        """Search the plane around the last pose: score shifted copies of the model on a grid of rings by how
+        many observed points lie on their surface, then fit from the best few."""
+        cfg = self.config
+        m = self.models[name]
+        assert self.plane is not None
+        normal = self.plane[0] / np.linalg.norm(self.plane[0])
+        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        v = np.cross(normal, u)
+        centre = prior[:3, :3] @ (0.5 * (m.lo + m.hi)) + prior[:3, 3]
+        reach = cfg.recover_radius + 0.5 * float(np.linalg.norm(m.hi - m.lo))
+        near = points[np.linalg.norm(points - centre, axis=1) < reach]
+        near = near[voxel_downsample(near, 2 * cfg.voxel)] if len(near) else near
+        if len(near) < cfg.min_points:
+            return None
+        step = 0.025
+        shifts = [np.zeros(3)]
+        for k in range(1, int(cfg.recover_radius / step) + 1):
+            n = 8 * k
+            shifts += [k * step * (np.cos(a) * u + np.sin(a) * v) for a in np.arange(n) * 2 * np.pi / n]
+        scored = []
+        for shift in shifts:
+            T = prior.copy()
+            T[:3, 3] += shift
+            inside = near[_inside(near, T, m.lo - 0.01, m.hi + 0.01)]
+            if len(inside) < cfg.min_points // 2:
+                continue
+            d, _ = m.tree.query(_to_local(inside, T))
+            scored.append((int(np.sum(d < 2 * cfg.voxel)), T))
+        scored.sort(key=lambda x: -x[0])
+        found = []
+        for _, T0 in scored[:cfg.recover_clusters]:
+            T, used, fitness, rmse = self._fit(name, points, T0, priors, planar)
+            if used >= cfg.min_points and fitness >= cfg.min_fitness:
+                found.append((T, used, fitness, rmse))
+        return max(found, key=lambda f: f[1] * f[2]) if found else None
+
+    def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool) -> TrackResult:
+        cfg = self.config
+        prior = priors[name]
+        T, used, fitness, rmse = self._fit(name, points, prior, priors, planar)
+        recovered = False
+        # a held object is where the hand is (its prediction): searching the table for it makes no sense
+        if (used < cfg.min_points or fitness < cfg.min_fitness) and cfg.recover_radius > 0 and planar:
+            found = self._recover(name, points, prior, priors, planar)
+            if found is not None and found[2] >= cfg.min_fitness and found[2] * found[1] > fitness * used:
+                T, used, fitness, rmse = found
+                recovered = True
+        seen = used >= cfg.min_points and fitness >= cfg.min_fitness
+        if not seen:
+            return TrackResult(name, prior.copy(), False, used, fitness, rmse)
+        if self.models[name].symmetry == "rotational":
+            T = _keep_axis_rotation(T, prior)
+        return TrackResult(name, T, True, used, fitness, rmse, recovered)
