@@ -30,6 +30,8 @@ class GraspParams(_Section):
                                  "table and other objects, m")
     max_self_penetration: float = Field(0.003, ge=0, description="how deep the open fingers may cut the grasped "
                                         "object's perceived surface, m (perception noise)")
+    observed_step_deg: float = Field(15.0, gt=0, description="closing directions about the approach tried for "
+                                     "grasps measured on the observed points, deg")
     weights: dict[str, float] = Field({"heat": 1.0, "approach": 0.5, "clearance": 0.3, "antipodal": 0.3},
                                       description="score = sum of weight * term (each term 0..1)")
 

@@ -24,10 +24,11 @@ import trimesh
 from omnimanip_cli.artifacts.models import Constraint
 from omnimanip_cli.geometry.transforms import apply, invert
 from omnimanip_cli.planning.config import GraspParams, OptimizerParams
-from omnimanip_cli.planning.gripper import FINGERTIP_REACH, MAX_OPENING, hand_points
+from omnimanip_cli.planning.gripper import FINGERTIP_REACH, MAX_OPENING, hand_boxes, hand_points
 from omnimanip_cli.planning.losses import TorchLoss
 from omnimanip_cli.planning.scene import PlanningScene, SceneObject
 from omnimanip_cli.planning.sdf import raycasting_scene
+from omnimanip_cli.robot import panda
 
 MIN_SIDE_CLEARANCE = 0.003  # the open fingers pass this close to the contacts at the least
 
@@ -159,12 +160,75 @@ class GraspSet:
     width: np.ndarray  # (N,)
     contacts: np.ndarray  # (N, 2, 3)
     antipodal: np.ndarray  # (N,) cosine of the second contact's normal to the closing line
+    observed: np.ndarray | None = None  # (N,) bool: measured on the observed points, not the mesh
+
+    def __post_init__(self) -> None:
+        if self.observed is None:
+            self.observed = np.zeros(len(self.T), bool)
 
     def __len__(self) -> int:
         return len(self.T)
 
     def subset(self, idx: np.ndarray) -> GraspSet:
-        return GraspSet(self.T[idx], self.width[idx], self.contacts[idx], self.antipodal[idx])
+        assert self.observed is not None
+        return GraspSet(self.T[idx], self.width[idx], self.contacts[idx], self.antipodal[idx], self.observed[idx])
+
+    @staticmethod
+    def joined(a: GraspSet, b: GraspSet) -> GraspSet:
+        assert a.observed is not None and b.observed is not None
+        return GraspSet(np.concatenate([a.T, b.T]), np.concatenate([a.width, b.width]),
+                        np.concatenate([a.contacts, b.contacts]), np.concatenate([a.antipodal, b.antipodal]),
+                        np.concatenate([a.observed, b.observed]))
+
+
+def observed_candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray | None,
+                        preferred: np.ndarray | None) -> GraspSet:
+    """Grasps at the grasp point measured on the points the cameras saw: a reconstruction under depth noise
+    can smear a thin part as wide as its neighbour (a hammer's handle as wide as its head), leaving no
+    antipodal pair on the mesh where the hand should hold. The approach is the preferred direction (else
+    from above); per closing direction about it, the observed points between the pads' faces (within the
+    pads' width across, and their reach along the approach from the surface) give the width to close on
+    and the centre between the outermost ones; the narrowest closing line scores best."""
+    pts = obj.world_observed
+    if focus is None or len(pts) < 10:
+        return GraspSet(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0))
+    z = preferred if preferred is not None else np.array([0.0, 0.0, -1.0])
+    local = pts[np.linalg.norm(pts - focus, axis=1) < 3 * params.heat_sigma]
+    if len(local) < 10:
+        return GraspSet(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0))
+    e1 = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(z, e1)
+    hx, _, hz = panda.PAD_HALF_SIZE
+    Ts, widths, contacts = [], [], []
+    for angle in np.radians(np.arange(0.0, 180.0, params.observed_step_deg)):
+        y = np.cos(angle) * e1 + np.sin(angle) * e2
+        x = np.cross(y, z)
+        rel = local - focus
+        between = local[np.abs(rel @ x) <= hx]
+        if len(between) < 5:
+            continue
+        top = float(np.percentile(between @ z, 5))  # the surface the pads come down on
+        between = between[between @ z <= top + 2 * hz]
+        along = (between - focus) @ y
+        lo, hi = np.percentile(along, [2, 98])  # a stray depth sample does not widen the grasp
+        width = float(hi - lo)
+        if not params.min_width <= width <= MAX_OPENING - 2 * MIN_SIDE_CLEARANCE:
+            continue
+        centre = focus + (lo + hi) / 2.0 * y
+        centre = centre + ((top + hz) - centre @ z) * z  # the pads' centre a pad half-length into the part
+        for yy in (y, -y):
+            T = np.eye(4)
+            T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = np.cross(yy, z), yy, z, centre
+            Ts.append(T)
+            widths.append(width)
+            contacts.append([centre - width / 2 * yy, centre + width / 2 * yy])
+    if not Ts:
+        return GraspSet(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0))
+    w = np.array(widths)
+    # across a bar the narrowest closing line is the one both faces meet square: it stands in for the
+    # antipodal cosine the points' missing normals cannot give
+    return GraspSet(np.stack(Ts), w, np.array(contacts), w.min() / w, np.ones(len(w), bool))
 
 
 def candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray | None, preferred: np.ndarray | None,
@@ -206,17 +270,32 @@ def candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray | None, 
 
 
 def _hand_clearance(scene: PlanningScene, obj: SceneObject, T: np.ndarray, opening: float, n_points: int,
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    observed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per pose of ``T`` (N, 4, 4): the hand's clearance from the table and from the other objects, and the
-    deepest cut into the object itself (m)."""
+    deepest cut into the object itself (m): its mesh, or where ``observed`` is set its observed points
+    (how deep the deepest of them lies inside the hand's boxes)."""
     local_pts = hand_points(opening, n_points)
     pts = (np.einsum("nij,kj->nki", T[:, :3, :3], local_pts) + T[:, None, :3, 3]).reshape(-1, 3)
     n = len(T)
     table = scene.table.height_of(pts).reshape(n, -1).min(axis=1)
     others = scene.distance(pts, obj.name).reshape(n, -1).min(axis=1)
     local = (pts - obj.T_world_canon[:3, 3]) @ obj.T_world_canon[:3, :3]
-    own = obj.sdf.query(local).reshape(n, -1).min(axis=1)
-    return table, others, -own
+    cut = -obj.sdf.query(local).reshape(n, -1).min(axis=1)
+    if observed is not None and observed.any():
+        cut[observed] = _points_in_hand(obj.world_observed, T[observed], opening)
+    return table, others, cut
+
+
+def _points_in_hand(points: np.ndarray, T: np.ndarray, opening: float) -> np.ndarray:
+    """Per pose (N, 4, 4): how deep ``points`` (world) lie inside the open hand's boxes, the third deepest
+    (a stray depth sample or two does not block a grasp)."""
+    out = np.zeros(len(T))
+    boxes = hand_boxes(opening)
+    for k, Tk in enumerate(T):
+        local = (points - Tk[:3, 3]) @ Tk[:3, :3]
+        depth = np.max([np.min(b.half - np.abs(local - b.centre), axis=1) for b in boxes], axis=0)
+        out[k] = max(0.0, float(np.sort(depth)[-3])) if len(depth) >= 3 else 0.0
+    return out
 
 
 def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint | None, heat_points: list[HeatPoint],
@@ -230,7 +309,8 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
         focus = apply(T_obj, np.asarray(constraint.passive.p, float))
         v = T_obj[:3, :3] @ np.asarray(constraint.passive.v, float)
         preferred = v / np.linalg.norm(v)
-    cands = candidates(obj, params, focus, preferred, rng)
+    cands = GraspSet.joined(candidates(obj, params, focus, preferred, rng),
+                            observed_candidates(obj, params, focus, preferred))
     if not len(cands):
         raise NoGraspError(f"no antipodal pair on {obj.name}'s mesh within the gripper's {MAX_OPENING * 100:.0f} cm "
                            f"stroke and a friction cone of mu={params.friction}")
@@ -250,7 +330,8 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
     order = np.argsort(-score, kind="stable")
     for chunk in np.array_split(order, max(1, int(np.ceil(len(order) / 64)))):
         openings = np.minimum(MAX_OPENING, cands.width[chunk] + 2 * params.finger_clearance)
-        T, clear = _clear(scene, obj, cands.T[chunk], openings, params)
+        assert cands.observed is not None
+        T, clear = _clear(scene, obj, cands.T[chunk], openings, params, cands.observed[chunk])
         for j, i in enumerate(chunk):
             if np.isfinite(clear[j]):
                 terms_i = {k: float(v[i]) for k, v in terms.items()}
@@ -267,27 +348,28 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
 
 
 def _clear(scene: PlanningScene, obj: SceneObject, T: np.ndarray, openings: np.ndarray, params: GraspParams,
-           ) -> tuple[np.ndarray, np.ndarray]:
+           observed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The grasp poses (raised along the approach, by up to 3/4 of the pads' reach past the TCP, to keep the
     fingertips off the table: the pads still cover a thin lying object, as the simulator's oracles hold a
     pen) and their clearance (inf where the open hand hits the table, another object or the object itself
-    at the grasp or the pre-grasp)."""
+    at the grasp or the pre-grasp; for a grasp measured on the observed points, ``observed``, the object
+    itself is those points, since its mesh is what they contradict)."""
     T = T.copy()
     out = np.full(len(T), np.nan)
     for opening in np.unique(openings):
         sel = np.flatnonzero(openings == opening)
         Ts = T[sel]
-        table, others, cut = _hand_clearance(scene, obj, Ts, float(opening), 60)
+        table, others, cut = _hand_clearance(scene, obj, Ts, float(opening), 60, observed[sel])
         rise = -(Ts[:, :3, 2] @ scene.table.normal)
         shift = np.where(rise > 0.2, (params.min_clearance - table) / np.maximum(rise, 0.2), np.inf)
         lift = (table < params.min_clearance) & (shift <= 0.75 * FINGERTIP_REACH)
         Ts[lift, :3, 3] -= shift[lift, None] * Ts[lift, :3, 2]
         if lift.any():
             table[lift], others[lift], cut[lift] = (a[lift] for a in _hand_clearance(scene, obj, Ts, float(opening),
-                                                                                        60))
+                                                                                        60, observed[sel]))
         pre = Ts.copy()
         pre[:, :3, 3] -= params.pre_grasp * Ts[:, :3, 2]
-        table_pre, others_pre, cut_pre = _hand_clearance(scene, obj, pre, float(opening), 60)
+        table_pre, others_pre, cut_pre = _hand_clearance(scene, obj, pre, float(opening), 60, observed[sel])
         ok = (np.minimum.reduce([table, table_pre, others, others_pre]) >= params.min_clearance) & \
             (np.maximum(cut, cut_pre) <= params.max_self_penetration)
         T[sel] = Ts

@@ -24,11 +24,16 @@ class SceneObject:
     vertices: np.ndarray  # (V, 3) canonical frame
     faces: np.ndarray  # (F, 3)
     sdf: SDFGrid
+    observed: np.ndarray | None = None  # (K, 3) the points the cameras saw of it, canonical frame (task objects)
     _samples: dict[int, np.ndarray] = field(default_factory=dict, repr=False)
 
     @property
     def world_vertices(self) -> np.ndarray:
         return apply(self.T_world_canon, self.vertices)
+
+    @property
+    def world_observed(self) -> np.ndarray:
+        return apply(self.T_world_canon, self.observed) if self.observed is not None else np.zeros((0, 3))
 
     def surface_points(self, count: int, seed: int = 0) -> np.ndarray:
         """``count`` points drawn over the canonical surface by area (cached, deterministic)."""
@@ -80,6 +85,7 @@ class PlanningScene:
 
 
 def scene_object(name: str, instance_id: int, T_world_canon: np.ndarray, vertices: np.ndarray, faces: np.ndarray,
-                 params: SDFParams) -> SceneObject:
+                 params: SDFParams, observed: np.ndarray | None = None) -> SceneObject:
     return SceneObject(name, instance_id, np.asarray(T_world_canon, float), np.asarray(vertices, float),
-                       np.asarray(faces, np.int64), build_sdf(vertices, faces, params))
+                       np.asarray(faces, np.int64), build_sdf(vertices, faces, params),
+                       None if observed is None else np.asarray(observed, float))

@@ -3,7 +3,8 @@ motions, and the trajectory (paper Sec. 3.3).
 
 Reads rrc/rrc.json (the accepted constraint and outcome pose per stage), primitives/constraints.json (the
 stages' actions) and points.json (the interaction-point heatmap), canonicalize/poses.json with the
-canonical meshes, segment/instances.json (the table plane). Writes solve/plan.json and solve/trajectory.npz.
+canonical meshes, segment/instances.json (the table plane), and the observation with segment's masks when
+present (the observed points of the task objects). Writes solve/plan.json and solve/trajectory.npz.
 When a stage cannot be planned it writes plan.json with the failed stage and the reason, and nothing else,
 and fails (exit 1). Backends (``solve.backend``, the grasp source): ``antipodal``; ``oracle`` is not built.
 """
@@ -47,14 +48,17 @@ def oracle_backend(ctx: StageContext, scene: PlanningScene, heat: dict[str, list
 
 
 def read_scene(run: RunDir, sdf: SDFParams) -> PlanningScene:
-    """Every posed object (named as the task plan names it, stages/perceived.py) with its SDF, and the table."""
-    perceived = load_perceived(run, read_plan(run), with_observation=False)
+    """Every posed object (named as the task plan names it, stages/perceived.py) with its SDF, and the table;
+    the task objects with the points the cameras saw of them where the run has its observation (grasps where
+    the mesh is smeared; a run made from artifacts alone plans on the meshes)."""
+    observed = (run.observation / "task.json").is_file()
+    perceived = load_perceived(run, read_plan(run), with_observation=observed)
     objects = {}
     for name, o in {**perceived.objects, **perceived.obstacles}.items():
         if len(o.faces) == 0 or not np.all(np.isfinite(o.vertices)):
             raise BadInputError(run.stage_dir("canonicalize") / "poses.json",
                                 f"the canonical mesh of {name} has no faces or non-finite vertices", field="objects")
-        objects[name] = scene_object(name, o.instance_id, o.T_world_canon, o.vertices, o.faces, sdf)
+        objects[name] = scene_object(name, o.instance_id, o.T_world_canon, o.vertices, o.faces, sdf, o.observed)
     return PlanningScene(objects, Table(np.asarray(perceived.plane_normal, float), float(perceived.plane_offset)))
 
 

@@ -1,5 +1,6 @@
 """Antipodal grasps on hand-made meshes: through the cup from above, ranked by the heatmap; none on a box
-wider than the stroke; none that meets an impossible grasp constraint."""
+wider than the stroke; none that meets an impossible grasp constraint; across a smeared handle from its observed
+points."""
 
 from __future__ import annotations
 
@@ -55,3 +56,29 @@ def test_a_grasp_constraint_no_grasp_meets_names_the_term() -> None:
     c = grasp_constraint(0, "cup", "centroid", [0.0, 0.0, -0.10], [0.0, 0.0, -1.0], distance_tol=0.01)
     with pytest.raises(NoGraspError, match="L_C distance"):
         _rank([cup], "cup", c)
+
+
+def test_a_handle_smeared_in_the_mesh_is_grasped_across_its_observed_points() -> None:
+    # the reconstruction smeared a 2.2 cm handle as wide as a 10 cm head: no antipodal pair fits the stroke,
+    # but the cameras saw the handle's top and sides
+    T = pose(rot_z(0.4), (0.5, 0.0, 0.0))
+    smeared = Obj("hammer", box_mesh((0.20, 0.10, 0.016)), T)
+    scene = planning_scene([smeared])
+    rng = np.random.default_rng(1)
+    top = np.column_stack([rng.uniform(-0.1, 0.1, 400), rng.uniform(-0.011, 0.011, 400), np.full(400, 0.016)])
+    sides = np.column_stack([rng.uniform(-0.1, 0.1, 200), np.repeat([-0.011, 0.011], 100), rng.uniform(0.0, 0.016,
+                                                                                                     200)])
+    scene.objects["hammer"].observed = np.concatenate([top, sides]) + rng.normal(0.0, 0.001, (600, 3))
+    c = grasp_constraint(0, "hammer", "handle", [0.0, 0.0, 0.016], [0.0, 0.0, -1.0], angle_tol=30.0)
+    best = rank_grasps(scene, scene.objects["hammer"], c, [], CFG.grasp, CFG.optimize, rng, keep=5)[0]
+    assert best.width == pytest.approx(0.022, abs=0.005)
+    across = T[:3, 1]  # the handle's width axis in the world
+    assert abs(best.T_world_tcp[:3, 1] @ across) > np.cos(np.radians(20.0))
+    assert np.linalg.norm(best.T_world_tcp[:2, 3] - T[:2, 3]) < 0.015
+
+
+def test_without_observed_points_the_smeared_handle_has_no_grasp() -> None:
+    smeared = Obj("hammer", box_mesh((0.20, 0.10, 0.016)), pose(rot_z(0.4), (0.5, 0.0, 0.0)))
+    c = grasp_constraint(0, "hammer", "handle", [0.0, 0.0, 0.008], [0.0, 0.0, -1.0], angle_tol=30.0)
+    with pytest.raises(NoGraspError):
+        _rank([smeared], "hammer", c)
