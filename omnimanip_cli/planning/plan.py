@@ -28,7 +28,7 @@ from omnimanip_cli.geometry.constraints import evaluate
 from omnimanip_cli.geometry.transforms import apply, axis_angle, invert, pose, rotate_about_line, rotation_angle
 from omnimanip_cli.planning.config import SolveConfig
 from omnimanip_cli.planning.grasps import GraspCandidate, HeatPoint, NoGraspError, choose_grasp, rank_grasps
-from omnimanip_cli.planning.gripper import hand_points, opening_command
+from omnimanip_cli.planning.gripper import MAX_OPENING, hand_points, opening_command
 from omnimanip_cli.planning.losses import Obstacle, PoseProblem, TorchLoss
 from omnimanip_cli.planning.motions import motion_waypoints
 from omnimanip_cli.planning.optimize import PoseSolution, solutions_from
@@ -378,7 +378,8 @@ class Planner:
                        m.lift_speed, exclude=(held.object,))
             self._straight(state, [T], "target", stage.index, m.contact_speed)
             self._hold(state, "hold", stage.index, 0.2)
-            self._hold(state, "release", stage.index, m.open_seconds, gripper=opening_command(held.opening))
+            self._hold(state, "release", stage.index, m.open_seconds,
+                       gripper=opening_command(self._release_opening(T, held)))
             back = T.copy()
             back[:3, 3] -= m.retreat * T[:3, 2]
             up = back.copy()
@@ -405,6 +406,14 @@ class Planner:
                         T_world_object_target=_r(T @ held.T_tcp_object), gripper=gripper, waypoints=[0, 0],
                         losses=_rounded(sol.losses), violation=_violation(sol.distance_m, sol.angle_deg),
                         optimizer=sol.optimizer, iterations=sol.iterations)
+
+    def _release_opening(self, T: np.ndarray, held: Held) -> float:
+        """The widest the hand may open at ``T`` to let go: the full stroke where the open hand stays clear of
+        the table and the other objects (a flower's head wider than the opening the stem was grasped with
+        dropped onto the pads and stayed in the hand), else the grasp's own opening."""
+        pts = apply(T, hand_points(MAX_OPENING, self.config.optimize.gripper_points))
+        clear = min(float(self.scene.distance(pts, held.object).min()), float(self.scene.table.height_of(pts).min()))
+        return MAX_OPENING if clear >= self.config.grasp.min_clearance else held.opening
 
     @staticmethod
     def _transport_poses(T_from: np.ndarray, pre: np.ndarray, carry: float) -> list[np.ndarray]:
