@@ -201,7 +201,8 @@ def _thick_extent(s: np.ndarray, axis: np.ndarray, cue: str, thin_value: float, 
     step = 0.005
     width = max(0.15 * float(np.ptp(t)), 0.01)  # the ends were measured over this band: compare like with like
     half = 0.5 * (thin_value + thick_value)
-    depth = step
+    depth = 0.02  # the first 2 cm are the end itself (rounded, sparse): the thick part runs at least so far
+    below = 0
     while depth < np.ptp(t):
         sl = s[(t <= top - depth + step) & (t > top - depth)]
         if len(sl) >= 5:
@@ -211,8 +212,9 @@ def _thick_extent(s: np.ndarray, axis: np.ndarray, cue: str, thin_value: float, 
                 value = max(float(np.subtract(*np.percentile(v, [90, 10]))) for v in (sl @ other, sl[:, 2]))
             else:
                 value = len(sl) * width / step
-            if value < half:
-                return depth
+            below = below + 1 if value < half else 0
+            if below == 2:  # two slices in a row: the thick part has ended, not a gap in the samples
+                return depth - step
         depth += step
     return 0.5 * float(np.ptp(t))
 
@@ -383,7 +385,12 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         found_parts.append((outer_z, width, loop))
         bases.append(f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, its outer end "
                      f"{100 * outer_z:.1f} cm high")
-        grips.append(outer.mean(axis=0))
+        grip = outer.mean(axis=0)
+        if not boxy:
+            # a vessel's handle is seen mostly from above (its upper spoke): grasp its outer bar a little above halfway
+            bar = pts[t >= t.max() - 0.012]
+            grip[2] = float(bar[:, 2].min() + 0.6 * np.ptp(bar[:, 2]))
+        grips.append(grip)
         reach_of.append(reach)
         tips.append(tip_high)
         if (not boxy and rise > max(0.02, 0.25 * zspan) and not loop
