@@ -60,6 +60,9 @@ CLOSING_IN = frozenset(PHASES.index(p) for p in ("grasp", "close"))
 CLOSED_COMMAND = 1e-3  # a gripper command this low is a finished close
 
 
+APPROACH_FREEZE_M = 0.12  # see Executor._hand_closing_in
+
+
 class StageCheckFailed(Exception):
     """What the robot sensed says the stage did not do its job."""
 
@@ -498,6 +501,8 @@ class Executor:
             return
         stage = self._stage
         passive = self.plan.passive[stage] if stage < len(self.plan.passive) else None
+        if passive is not None and self._hand_closing_in(stage):
+            passive = None  # the hand hides what it is about to grasp, and a resting object does not move away
         if passive is not None and passive != self._held and passive in self._estimate \
                 and passive not in self._untracked() and self._well_seen.get(passive, False):
             moved = self._confirmed(passive, self._estimate[passive], self._reference[passive])
@@ -512,6 +517,14 @@ class Executor:
             if moved is not None:
                 self._in_hand_reference = self._retarget_pose(moved, self._in_hand_reference)
                 self._count_resolve(record, f"{self._held} moved in the hand: stage {stage} re-targeted")
+
+    def _hand_closing_in(self, stage: int) -> bool:
+        """In a grasp stage, the TCP is within APPROACH_FREEZE_M of the grasp: tracking of the object under the
+        hand is unreliable there (occluded), so it no longer re-targets."""
+        step = self._step_of(stage)
+        if step.action != "grasp":
+            return False
+        return float(np.linalg.norm(self.env.ee_pose()[:3, 3] - np.asarray(step.target)[:3, 3])) < APPROACH_FREEZE_M
 
     def _count_resolve(self, record: _StageRecord, text: str) -> None:
         self.resolves += 1
