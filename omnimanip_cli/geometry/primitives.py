@@ -684,11 +684,30 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
         _top_part(parts, body)
         _panel(parts, s)
     body_hi, tc, how = _top_of(body, s, short)
+    _lip_opposite_handle(parts, body, body_hi)
     parts.candidates.append(PointCandidate("top_center", "top_center", np.array([tc[0], tc[1], body_hi]),
                             f"centre of the body's highest surface{how}", normal=np.array([0.0, 0.0, 1.0])))
     if open_top or (open_top is None and _looks_open(body)):
         _opening(parts, body, tc if how else None)
     return parts
+
+
+def _lip_opposite_handle(parts: ObjectParts, body: np.ndarray, top: float) -> None:
+    """A vessel with a handle but no spout seen pours over the rim opposite its handle (a jug, a teapot whose
+    spout the reconstruction lost): that lip stands in for the spout."""
+    handle = parts.get("handle")
+    if parts.boxy or handle is None or handle.normal is None or "stick" in handle.tags or parts.get("spout_tip"):
+        return
+    u = -handle.normal[:2] / max(np.linalg.norm(handle.normal[:2]), 1e-9)
+    near_top = body[body[:, 2] >= top - 0.02]
+    if len(near_top) < 5:
+        return
+    t = near_top[:, :2] @ u
+    edge = near_top[t >= t.max() - 0.01]
+    lip = np.array([*edge[:, :2].mean(axis=0), top])
+    parts.candidates.append(PointCandidate(
+        "tip", "pour_lip", lip, "no spout was seen: the rim opposite the handle, where a vessel pours over",
+        frozenset({"spout", "lip"}), np.array([u[0], u[1], 0.0]), flagged="stands in for a spout not seen"))
 
 
 def _top_of(body: np.ndarray, s: np.ndarray, short: float) -> tuple[float, np.ndarray, str]:

@@ -27,6 +27,7 @@ from omnimanip_cli.rrc.outcome import HeldGrasp, Outcome, candidate_outcome
 
 SURFACE_SAMPLES = 600
 OPENING_ACTIONS = {"insert", "place", "fit", "pour"}
+GRASP_HAND_PENETRATION_MM = 15.0
 PRESSING_ACTIONS = {"press", "hammer", "push"}
 
 
@@ -292,7 +293,10 @@ class GeometricChecker:
             skip = {s.passive.label} if s.action in ("grasp", "pull", "rotate") else set()
             depth, who = self._penetration(pts, skip, s.passive, allow, None)
         measured["penetration_mm"] = round(1000 * depth, 2)
-        if depth * 1000 > self.params.penetration_mm:
+        # a grasp is checked with the whole open hand at one of a few spins; solve then searches the grasp
+        # itself with its clearance test, so only a deep cut refuses the constraint here
+        limit = GRASP_HAND_PENETRATION_MM if s.action == "grasp" else self.params.penetration_mm
+        if depth * 1000 > limit:
             return Check("failure", f"it penetrates {who} by {1000 * depth:.0f} mm", measured, outcome=out.T_active)
         test = self._point_test(c, s)
         if test.ok:
