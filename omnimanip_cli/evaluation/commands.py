@@ -69,6 +69,19 @@ def print_table(result: dict[str, Any]) -> None:
                       f"{metric_cell(apart, 'mask_iou', '{:.3f}')}")
 
 
+def markdown_table(result: dict[str, Any]) -> str:
+    """The per-task table as Markdown (the README's form): cells are median / p90 (objects failed)."""
+    head = ["task", "plans right", "stage failed", "objects", *[t for _, t, _ in _METRIC_COLUMNS], "rot <= 10 deg",
+            "symmetry right"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for name, s in [*result["per_task"].items(), ("overall", result["overall"])]:
+        cells = [f"`{name}`" if name != "overall" else "**overall**", f"{s['plans_correct']}/{s['captures']}",
+                 str(s["stage_failures"]), str(s["objects"]), *[metric_cell(s, k, p) for k, _, p in _METRIC_COLUMNS],
+                 _share(s.get("rot_within_10deg")), _share(s.get("symmetry_accuracy"))]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def _seed_text(seeds: list[int]) -> str:
     if seeds and seeds == list(range(seeds[0], seeds[-1] + 1)):
         return f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
@@ -83,6 +96,7 @@ def perception(
     size: str = typer.Option("320x240", "--size", help="image size WIDTHxHEIGHT"),
     depth_noise: str = typer.Option("realsense", "--depth-noise", help="sensor model: none, realsense, heavy"),
     json_path: Path | None = typer.Option(None, "--json", help="write every record and the summaries here"),
+    markdown_path: Path | None = typer.Option(None, "--markdown", help="write the per-task table as Markdown here"),
     config_path: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
     set_: list[str] = typer.Option([], "--set", help="config override section.key=value"),
 ) -> None:
@@ -123,3 +137,7 @@ def perception(
     print_table(result)
     if json_path is not None:
         write_json_atomic(json_path, result)
+    if markdown_path is not None:
+        from omnimanip_cli.artifacts.io import write_text_atomic
+
+        write_text_atomic(markdown_path, markdown_table(result))

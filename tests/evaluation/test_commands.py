@@ -1,6 +1,6 @@
 from typer.testing import CliRunner
 
-from omnimanip_cli.evaluation.commands import eval_app, print_table
+from omnimanip_cli.evaluation.commands import eval_app, markdown_table, print_table
 
 
 def test_unknown_task_is_a_usage_error():
@@ -22,3 +22,5 @@ def test_table_prints_every_task_and_overall_with_failure_counts(capsys):
     assert "pour_tea" in out and "overall" in out and "10000-10001" in out and "realsense" in out
     row = next(line for line in out.splitlines() if "open_drawer" in line)
     assert "(0/3)" in row and "0.950 / 0.950 (1)" in row
+    md = markdown_table({"per_task": {"open_drawer": bad}, "overall": bad})
+    assert "| `open_drawer` | 0/3 | 3 | 2 | 0.950 / 0.950 (1) |" in md and "**overall**" in md
