@@ -162,9 +162,10 @@ TRUTH: dict[str, tuple[StageTruth, ...]] = {
                    motion=Motion("line", Axis("red_button", 2, -1.0))),
     ),
     "close_laptop": (
-        # the oracle pushes the outer cover near the free edge: from the lid's middle to its edge
+        # the oracle pushes the outer cover near the free edge: from the lid's middle to its edge; the
+        # contact's direction is the cover's outward normal (the lid frame's +z), the hinge is the motion's
         StageTruth("push", passive_points=(Segment("laptop", "lid/cover", "lid/edge"),),
-                   passive_direction=Axis("laptop", 1, part="hinge", line=True),
+                   passive_direction=Axis("laptop", 2, part="lid/cover"),
                    motion=Motion("hinge", Axis("laptop", 1, -1.0, part="hinge"), Part("laptop", "hinge"))),
     ),
     "open_jar": (

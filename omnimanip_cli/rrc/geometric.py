@@ -285,8 +285,9 @@ class GeometricChecker:
         allow = abs(c.distance.target) + 0.015 if (c.distance and s.action in PRESSING_ACTIONS) else 0.0
         if out.held and s.active is not None:
             pts = apply(out.T_active, self._canon_samples(s.active))
-            # into an opening the task test judges the passive object (a perceived rim is millimetres off)
-            skip = {s.active.label} | ({s.passive.label} if opening is not None else set())
+            # into an opening the task test judges the passive object (a perceived rim is millimetres off, and
+            # a container seen from the side may get a closed top)
+            skip = {s.active.label} | ({s.passive.label} if s.action in OPENING_ACTIONS else set())
             depth, who = self._penetration(pts, skip, s.passive, allow, opening)
         else:
             pts = apply(T_tcp, self._hand)
