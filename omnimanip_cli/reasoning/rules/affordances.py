@@ -32,7 +32,7 @@ from omnimanip_cli.reasoning.types import (
 )
 
 UNLISTED_SCORE = 0.1
-MAX_PER_TEMPLATE = 3  # constraint variants per template (best points x best directions)
+MAX_PER_TEMPLATE = 5  # constraint variants per template (best points x best directions)
 
 
 @dataclass(frozen=True)
@@ -150,30 +150,34 @@ def propose_constraints_by_rules(request: ProposeConstraintsRequest, aff: Afford
         needs = t.get("needs")
         if needs and not any(needs in r.name.split(",") for r in request.passive_directions):
             continue  # e.g. a hinge arc for an object with no hinge found
-        p_dir_refs = _best(request.passive_directions, 1)
+        # a gripper's approach (the passive direction) varies too: its K_i would otherwise hold one candidate
+        p_dir_refs = _best(request.passive_directions, 2 if gripper else 1)
         d, d_tol = t.get("distance", [None, 0.02])
         angle, a_tol = t.get("angle", [None, 15.0])
-        a_points = [None] if gripper else [p.id for p in request.active_points[:2]]
-        p_points = [p.id for p in request.passive_points[:2]]
+        a_points = [None] if gripper else [p.id for p in request.active_points[:3]]
+        p_points = [p.id for p in request.passive_points[:3]]
         a_dirs: list[str | None] = [None] if gripper else [r.id for r in _best(request.active_directions, 3)]
-        p_dir = p_dir_refs[0].id if p_dir_refs else None
-        made = 0
-        for ap in a_points:
+        p_dirs: list[str | None] = [r.id for r in p_dir_refs] or [None]
+        combos = []
+        for i, ap in enumerate(a_points):
             dirs = a_dirs
             if t.get("active_direction") == "from_point" and ap is not None:
                 # the direction from the chosen point through the object's centre (a stick's lower end)
                 name = next(p.name for p in request.active_points if p.id == ap)
                 own = [r.id for r in request.active_directions if f"from:{name}" in r.name.split(",")]
                 dirs = own[:1] + [d for d in a_dirs if d not in own[:1]]
-            for pp in p_points:
-                for ad in dirs:
-                    if made >= MAX_PER_TEMPLATE:
-                        break
-                    out.append(ProposedConstraint(
-                        kind=t["kind"], active_point=ap, active_direction=ad, passive_point=pp,
-                        passive_direction=p_dir, distance_m=d, distance_along=t.get("along", "distance"),
-                        distance_tolerance_m=float(d_tol), angle_deg=angle if ad is not None or gripper else None,
-                        angle_tolerance_deg=float(a_tol),
-                        reason=f"rules template {request.stage.action}/{t['kind']}"))
-                    made += 1
+            for j, pp in enumerate(p_points):
+                for k, ad in enumerate(dirs):
+                    for m, pd in enumerate(p_dirs):
+                        combos.append((i + j + k + m, i + j, (ap, pp, ad, pd)))
+        # best first by the summed ranks, points varied before directions: when RRC refuses a point (a
+        # reasoner may rank a wrong one first), the next candidates try the other points
+        combos.sort(key=lambda c: (c[0], -c[1]))
+        for _, _, (ap, pp, ad, pd) in combos[:MAX_PER_TEMPLATE]:
+            out.append(ProposedConstraint(
+                kind=t["kind"], active_point=ap, active_direction=ad, passive_point=pp,
+                passive_direction=pd, distance_m=d, distance_along=t.get("along", "distance"),
+                distance_tolerance_m=float(d_tol), angle_deg=angle if ad is not None or gripper else None,
+                angle_tolerance_deg=float(a_tol),
+                reason=f"rules template {request.stage.action}/{t['kind']}"))
     return ProposeConstraintsAnswer(constraints=out)
