@@ -5,6 +5,8 @@
 #   make RUN=runs/x segment            run one stage (and what it needs) when stale
 #   make RUN=runs/x TASK=pour_tea all  capture a simulated task into runs/x when it has no observation, run all
 #   make RUN=runs/x status             what is up to date, what is stale and why
+#   make bench                         the default benchmark table (all tasks, 10 reporting seeds each):
+#                                      runs/bench/report.md, report.json, plots/ (BENCH_ARGS: more options)
 # Each stage target is the file RUN/.stamps/<stage>, rewritten only when that stage's outputs change,
 # so make rebuilds exactly what is stale; ARGS passes options (e.g. ARGS="--set segment.backend=oracle").
 
@@ -56,8 +58,15 @@ test: setup
 lint: setup
 	$(BIN)/ruff check omnimanip_cli tests
 
+# the default table: every task, BENCH_TRIALS reporting seeds each, default config, realsense depth noise;
+# resumable (the same command skips finished trials); DIR/report.md, DIR/report.json, DIR/plots/
+BENCH_DIR ?= runs/bench
+BENCH_TRIALS ?= 10
+BENCH_WORKERS ?= 2
+BENCH_ARGS ?=
 bench: setup
-	$(OMNI) sim bench
+	$(OMNI) bench --tasks all --trials $(BENCH_TRIALS) --seed-start 10000 --workers $(BENCH_WORKERS) \
+	  --set viz.enabled=false --out $(BENCH_DIR) $(BENCH_ARGS)
 
 # ---------------------------------------------------------------- stages on RUN
 observation: setup

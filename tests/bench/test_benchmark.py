@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -30,6 +32,7 @@ from omnimanip_cli.cli import app
 from omnimanip_cli.config import RunConfig
 from tests.bench import stub_trials
 
+REPO = Path(__file__).resolve().parents[2]
 TASKS = ["pour_tea", "recycle_battery", "open_jar"]
 SEEDS = [10000, 10001]
 
@@ -267,3 +270,16 @@ def test_one_real_trial_through_the_cli_records_stages_rrc_iterations_and_second
     else:
         assert t["failed_stage"] and t["reason"]
     assert Path(t["run_dir"]).is_dir() and (out / "report.md").is_file()
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="make not installed")
+def test_make_bench_runs_the_default_table_and_writes_the_report(tmp_path: Path) -> None:
+    venv = tmp_path / "venv"  # a marker newer than pyproject.toml: make skips set-up
+    venv.mkdir()
+    (venv / ".installed").touch()
+    res = subprocess.run(["make", "--no-print-directory", "-n", "-C", str(REPO), f"VENV={venv}", "bench"],
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    line = next(s for s in res.stdout.replace("\\\n", " ").splitlines() if " bench " in s)
+    for part in ("--tasks all", "--trials 10", "--seed-start 10000", "--out runs/bench"):
+        assert part in line
