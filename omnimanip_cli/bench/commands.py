@@ -127,7 +127,7 @@ def trials(
         cfg = resolve_config(config, set_)
         conds = conditions(ablations, elevs, noises, perturbs)
         specs = trial_matrix(cfg, conds, chosen, list(range(seed_start, seed_start + trials_)), image_size,
-                             str(out), keep)
+                             str(out.resolve()), keep)  # absolute: a Ray worker may start elsewhere
     except SimConfigError as e:
         raise typer.BadParameter(str(e), param_hint="--size") from e
     except ConditionError as e:

@@ -17,10 +17,14 @@ from omnimanip_cli.bench.trials import ARTICULATED, RIGID
 REPORT_JSON, REPORT_MD, PLOTS = "report.json", "report.md", "plots"
 
 
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")  # a reason may hold either
+
+
 def markdown_table(table: tables.Table) -> str:
     lines = [f"### {table['title']}", "", table["note"], "",
-             "| " + " | ".join(table["columns"]) + " |", "|" + "---|" * len(table["columns"])]
-    lines += ["| " + " | ".join(row) + " |" for row in table["rows"]]
+             "| " + " | ".join(map(_cell, table["columns"])) + " |", "|" + "---|" * len(table["columns"])]
+    lines += ["| " + " | ".join(map(_cell, row)) + " |" for row in table["rows"]]
     return "\n".join(lines)
 
 

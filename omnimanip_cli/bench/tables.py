@@ -16,6 +16,7 @@ Only ``done`` records count; ``not_applicable`` ones are listed; lost ones live 
 from __future__ import annotations
 
 import functools
+import re
 import statistics
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, fields
@@ -119,6 +120,21 @@ def families(records: list[dict[str, Any]], dim: str) -> dict[tuple[Any, ...], d
     return out
 
 
+def paired(family: dict[Any, list[dict[str, Any]]]) -> tuple[dict[Any, list[dict[str, Any]]], int]:
+    """Each column restricted to the (task, seed) pairs every column has (a comparison on the same trials),
+    and how many trials that leaves out; unchanged when the columns share none."""
+    keys = [{(r["task"], r["seed"]) for r in rs} for rs in family.values()]
+    common = set.intersection(*keys) if keys else set()
+    if not common:
+        return family, 0
+    out = {v: [r for r in rs if (r["task"], r["seed"]) in common] for v, rs in family.items()}
+    return out, sum(len(rs) for rs in family.values()) - sum(len(rs) for rs in out.values())
+
+
+def _left_out(n: int) -> str:
+    return f" {n} trials outside the tasks and seeds that every column shares are left out here." if n else ""
+
+
 def _fixed(dim: str, key: tuple[Any, ...], multi_base: bool) -> str:
     names = [d for d in DIMENSIONS if d != dim]
     parts = []
@@ -137,6 +153,12 @@ def _fixed(dim: str, key: tuple[Any, ...], multi_base: bool) -> str:
         else:
             parts.append(f"ablation {value}")
     return ", ".join(parts)
+
+
+def _is_default(key: tuple[Any, ...]) -> bool:
+    """The paper's Table 1 setting: 45 degrees, realsense depth noise, nothing displaced."""
+    fixed = dict(zip([d for d in DIMENSIONS if d != "ablation"], key))
+    return fixed["elevation"] == 45.0 and fixed["depth_noise"] == "realsense" and fixed["perturb_cm"] == 0.0
 
 
 def _multi_base(records: list[dict[str, Any]]) -> bool:
@@ -168,7 +190,15 @@ def table1(records: list[dict[str, Any]]) -> list[Table]:
     records = counted(records)
     multi = _multi_base(records)
     tables = []
-    for key, by_ablation in families(records, "ablation").items():
+    fams = families(records, "ablation")
+    default = {k for k in fams if _is_default(k)}
+    chosen = {k for k, f in fams.items() if len(f) >= 2} | default
+    if not chosen and fams:
+        chosen = {max(fams, key=lambda k: sum(len(v) for v in fams[k].values()))}
+    for key, family in fams.items():
+        if key not in chosen:
+            continue
+        by_ablation, left = paired(family)
         ablations = sorted(by_ablation, key=lambda a: (a != "none", a != "open_loop_planning", a))
         tasks = task_order(r for rs in by_ablation.values() for r in rs)
         columns = ["task"]
@@ -184,7 +214,7 @@ def table1(records: list[dict[str, Any]]) -> list[Table]:
         tables.append({"id": "table1", "title": f"Table 1: success per task ({_fixed('ablation', key, multi)})",
                        "note": "The paper's numbers are real-robot trials (10 per task, GPT-4o); ours are simulated "
                                "trials; totals are over the tasks shown; differences are ours minus the reference, "
-                               "in percentage points.",
+                               "in percentage points." + _left_out(left),
                        "columns": columns, "rows": _rows_with_totals(tasks, cells)})
     return tables
 
@@ -197,7 +227,8 @@ def sweep_table(records: list[dict[str, Any]], dim: str, title: str, fmt: Callab
     records = counted(records)
     multi = _multi_base(records)
     tables = []
-    for key, by_value in families(records, dim).items():
+    for key, family in families(records, dim).items():
+        by_value, left = paired(family)
         values = sorted(by_value, key=sort_key(dim))
         if not wanted(values):
             continue
@@ -213,7 +244,8 @@ def sweep_table(records: list[dict[str, Any]], dim: str, title: str, fmt: Callab
                 row.append(f"{max(rates) - min(rates):.1f}" if rates else "-")
                 rows.append(row)
         tables.append({"id": f"sweep_{dim}", "title": f"{title} ({_fixed(dim, key, multi)})",
-                       "note": "spread: best minus worst success rate across the columns, percentage points.",
+                       "note": "spread: best minus worst success rate across the columns, percentage points."
+                               + _left_out(left),
                        "columns": ["task", *[fmt(v) for v in values], "spread (points)"], "rows": rows})
     return tables
 
@@ -269,7 +301,8 @@ def table3(records: list[dict[str, Any]]) -> list[Table]:
     for key, by_ablation in families(records, "ablation").items():
         if "uniform_sampling" not in by_ablation:
             continue
-        strategies = [a for a in ("none", "uniform_sampling") if a in by_ablation]
+        by_ablation, left = paired({a: by_ablation[a] for a in ("none", "uniform_sampling") if a in by_ablation})
+        strategies = list(by_ablation)
         tasks = task_order(r for a in strategies for r in by_ablation[a])
         columns = ["sampling"]
         for t in tasks:
@@ -292,7 +325,8 @@ def table3(records: list[dict[str, Any]]) -> list[Table]:
         fixed = _fixed("ablation", key, multi)
         tables.append({"id": "table3", "title": f"Table 3: direction sampling efficiency ({fixed})",
                        "note": "RRC iterations: the mean number of candidates checked per task stage "
-                               "(len(iterations) per stage in rrc/rrc.json), over the trials whose rrc finished.",
+                               "(len(iterations) per stage in rrc/rrc.json), over the trials whose rrc finished."
+                               + _left_out(left),
                        "columns": columns, "rows": rows})
     return tables
 
@@ -304,9 +338,10 @@ def ablation_table(records: list[dict[str, Any]]) -> list[Table]:
     records = counted(records)
     multi = _multi_base(records)
     tables = []
-    for key, by_ablation in families(records, "ablation").items():
-        if "none" not in by_ablation or len(by_ablation) < 2:
+    for key, family in families(records, "ablation").items():
+        if "none" not in family or len(family) < 2:
             continue
+        by_ablation, left = paired(family)
         rows = []
         ref = {g: successes([r for r in by_ablation["none"] if r["task"] in m]) for g, m in GROUPS}
         ref["overall"] = successes(by_ablation["none"])
@@ -320,7 +355,7 @@ def ablation_table(records: list[dict[str, Any]]) -> list[Table]:
         tables.append({"id": "ablations", "title": f"Ablations against none ({_fixed('ablation', key, multi)})",
                        "note": "the same tasks and seeds under each ablation; difference: ablation minus none, "
                                "percentage points (the paper: open-loop planning costs 16.6 rigid and 16.7 "
-                               "articulated points).",
+                               "articulated points)." + _left_out(left),
                        "columns": ["ablation", "rigid", "vs none", "articulated", "vs none", "overall", "vs none"],
                        "rows": rows})
     return tables
@@ -350,13 +385,24 @@ def seconds_table(records: list[dict[str, Any]]) -> list[Table]:
                          *[f"{st} s" for st in stages], "wall s"], "rows": rows}] if rows else []
 
 
+def _reason_kinds(reasons: dict[str, int], chars: int = 150) -> list[tuple[str, int]]:
+    """Reasons that differ only in their numbers (118 mm, 109 mm) counted as one, shown by their first example."""
+    kinds: dict[str, list[Any]] = {}
+    for text, n in reasons.items():
+        entry = kinds.setdefault(re.sub(r"\d+(?:\.\d+)?", "#", text), [text, 0, 0])
+        entry[1] += n
+        entry[2] += 1
+    out = [((("e.g. " if variants > 1 else "") + text)[:chars], n) for text, n, variants in kinds.values()]
+    return sorted(out, key=lambda kv: -kv[1])
+
+
 def failure_table(records: list[dict[str, Any]], reasons: int = 3) -> list[Table]:
     multi = _multi_base(records)
     rows = []
     for s, rs in _by_setting(counted(records)).items():
         summary = summarise([as_result(r) for r in rs])
         for stage, f in summary["failures"].items():
-            top = sorted(f["reasons"].items(), key=lambda kv: -kv[1])[:reasons]
+            top = _reason_kinds(f["reasons"])[:reasons]
             tasks = sorted({r["task"] for r in rs if not r.get("success") and r.get("failed_stage") == stage})
             rows.append([_label(s, multi), stage, str(f["count"]), ", ".join(f"`{t}`" for t in tasks),
                          "; ".join(f"{text} ({n})" for text, n in top)])

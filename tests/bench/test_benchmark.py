@@ -283,3 +283,22 @@ def test_make_bench_runs_the_default_table_and_writes_the_report(tmp_path: Path)
     line = next(s for s in res.stdout.replace("\\\n", " ").splitlines() if " bench " in s)
     for part in ("--tasks all", "--trials 10", "--seed-start 10000", "--out runs/bench"):
         assert part in line
+
+
+def test_comparisons_use_only_the_trials_every_column_shares(tmp_path: Path) -> None:
+    out = tmp_path / "bench"
+    run_benchmark(matrix(out, tasks=["pour_tea", "recycle_battery"]), out, trial_fn=stub_trials.stub_trial)
+    run_benchmark(matrix(out, ablations=("open_loop_planning",), tasks=["pour_tea"]), out,
+                  trial_fn=stub_trials.stub_trial)
+    t1 = table(all_tables(report_json(out)["trials"]), "table1")
+    assert [r[0] for r in t1["rows"]] == ["`pour_tea`", "**rigid total**"]  # recycle_battery has no open-loop twin
+    assert "2 trials outside" in t1["note"]
+
+
+def test_failure_reasons_that_differ_only_in_numbers_count_as_one() -> None:
+    def failed(seed: int, mm: int) -> dict:
+        return {"task": "recycle_battery", "seed": seed, "status": "done", "success": False, "failed_stage": "rrc",
+                "reason": f"it penetrates the table by {mm} mm", "run_dir": "x"}
+
+    (t,) = [t for t in all_tables([failed(1, 118), failed(2, 109), failed(3, 5)]) if t["id"] == "failures"]
+    assert t["rows"][0][2] == "3" and t["rows"][0][4] == "e.g. it penetrates the table by 118 mm (3)"
