@@ -28,9 +28,15 @@ def markdown_table(table: tables.Table) -> str:
     return "\n".join(lines)
 
 
-def _largest(families: dict[Any, dict[Any, list[dict[str, Any]]]], minimum: int = 1) -> dict[Any, list] | None:
-    best = [f for f in families.values() if len(f) >= minimum]
-    return max(best, key=lambda f: sum(len(v) for v in f.values())) if best else None
+def _largest(families: dict[Any, dict[Any, list[dict[str, Any]]]], dim: str, minimum: int = 1,
+             ) -> dict[Any, list] | None:
+    """The family to plot: most columns, then the paper's default setting, then most trials; paired."""
+    best = [k for k, f in families.items() if len(f) >= minimum]
+    if not best:
+        return None
+    key = max(best, key=lambda k: (len(families[k]), tables.is_default(k, dim),
+                                   sum(len(v) for v in families[k].values())))
+    return tables.paired(families[key])[0]
 
 
 def _rate(records: list[dict[str, Any]]) -> float | None:
@@ -39,7 +45,7 @@ def _rate(records: list[dict[str, Any]]) -> float | None:
 
 
 def plot_success_per_task(records: list[dict[str, Any]], path: Path) -> Path | None:
-    family = _largest(tables.families(records, "ablation"))
+    family = _largest(tables.families(records, "ablation"), "ablation")
     if family is None:
         return None
     tasks = tables.task_order(r for rs in family.values() for r in rs)
@@ -61,7 +67,7 @@ def plot_success_per_task(records: list[dict[str, Any]], path: Path) -> Path | N
 
 
 def _sweep_plot(records: list[dict[str, Any]], dim: str, path: Path, title: str, fmt: Any) -> Path | None:
-    family = _largest(tables.families(records, dim), minimum=2)
+    family = _largest(tables.families(records, dim), dim, minimum=2)
     if family is None:
         return None
     values = sorted(family, key=tables.sort_key(dim))
@@ -80,7 +86,7 @@ def _sweep_plot(records: list[dict[str, Any]], dim: str, path: Path, title: str,
 
 
 def plot_rrc_iterations(records: list[dict[str, Any]], path: Path) -> Path | None:
-    family = _largest(tables.families(records, "ablation"))
+    family = _largest(tables.families(records, "ablation"), "ablation")
     if family is None:
         return None
     tasks = tables.task_order(r for rs in family.values() for r in rs)

@@ -155,10 +155,14 @@ def _fixed(dim: str, key: tuple[Any, ...], multi_base: bool) -> str:
     return ", ".join(parts)
 
 
-def _is_default(key: tuple[Any, ...]) -> bool:
-    """The paper's Table 1 setting: 45 degrees, realsense depth noise, nothing displaced."""
-    fixed = dict(zip([d for d in DIMENSIONS if d != "ablation"], key))
-    return fixed["elevation"] == 45.0 and fixed["depth_noise"] == "realsense" and fixed["perturb_cm"] == 0.0
+DEFAULT_SETTING = {"ablation": "none", "elevation": 45.0, "depth_noise": "realsense", "perturb_cm": 0.0}
+
+
+def is_default(key: tuple[Any, ...], dim: str = "ablation") -> bool:
+    """Whether a family (the key of ``families(records, dim)``) holds the paper's Table 1 setting otherwise:
+    45 degrees, realsense depth noise, nothing displaced, no ablation."""
+    fixed = dict(zip([d for d in DIMENSIONS if d != dim], key))
+    return all(fixed[d] == v for d, v in DEFAULT_SETTING.items() if d in fixed)
 
 
 def _multi_base(records: list[dict[str, Any]]) -> bool:
@@ -191,7 +195,7 @@ def table1(records: list[dict[str, Any]]) -> list[Table]:
     multi = _multi_base(records)
     tables = []
     fams = families(records, "ablation")
-    default = {k for k in fams if _is_default(k)}
+    default = {k for k in fams if is_default(k)}
     chosen = {k for k, f in fams.items() if len(f) >= 2} | default
     if not chosen and fams:
         chosen = {max(fams, key=lambda k: sum(len(v) for v in fams[k].values()))}
