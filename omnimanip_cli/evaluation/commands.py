@@ -95,6 +95,20 @@ def _tasks_and_seeds(tasks: str, seeds: str, depth_noise: str, extra_tasks: Sequ
     return chosen, seed_list
 
 
+def markdown_table(result: dict[str, Any]) -> str:
+    """The per-task table as Markdown (the README's form): cells are median / p90 (objects failed)."""
+    head = ["task", "plans right", "stage failed", "objects", *[t for _, t, _ in _METRIC_COLUMNS], "rot <= 10 deg",
+            "symmetry right"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for name, s in [*result["per_task"].items(), ("overall", result["overall"])]:
+        cells = [f"`{name}`" if name != "overall" else "**overall**", f"{s['plans_correct']}/{s['captures']}",
+                 str(s["stage_failures"]), str(s["objects"]), *[metric_cell(s, k, p) for k, _, p in _METRIC_COLUMNS],
+                 _share(s.get("rot_within_10deg")), _share(s.get("symmetry_accuracy"))]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+
 @eval_app.command("perception")
 def perception(
     tasks: str = typer.Option("all", "--tasks", help="all, or task ids separated by commas"),
@@ -103,6 +117,7 @@ def perception(
     size: str = typer.Option("320x240", "--size", help="image size WIDTHxHEIGHT"),
     depth_noise: str = typer.Option("realsense", "--depth-noise", help="sensor model: none, realsense, heavy"),
     json_path: Path | None = typer.Option(None, "--json", help="write every record and the summaries here"),
+    markdown_path: Path | None = typer.Option(None, "--markdown", help="write the per-task table as Markdown here"),
     config_path: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
     set_: list[str] = typer.Option([], "--set", help="config override section.key=value"),
 ) -> None:
@@ -126,6 +141,51 @@ def perception(
     result = evaluate(chosen, seed_list, elevation=elevation, image_size=parse_size(size), config=config,
                       depth_noise=depth_noise, progress=progress)
     print_table(result)
+    if json_path is not None:
+        write_json_atomic(json_path, result)
+    if markdown_path is not None:
+        from omnimanip_cli.artifacts.io import write_text_atomic
+
+        write_text_atomic(markdown_path, markdown_table(result))
+
+
+@eval_app.command("outside")
+def outside(
+    dir_: Path = typer.Option(..., "--dir", help="folder of captures in the shared outside layout (searched "
+                              "recursively for folders with instruction.txt and cam_<name>.json)"),
+    json_path: Path | None = typer.Option(None, "--json", help="write every record and the summary here"),
+    config_path: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
+    set_: list[str] = typer.Option([], "--set", help="config override section.key=value"),
+    keep: Path | None = typer.Option(None, "--keep", help="keep the run directories under this folder"),
+) -> None:
+    """Import each outside capture, run segment, mesh and canonicalize, and score the plan and the masks."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from omnimanip_cli.config import resolve_config
+    from omnimanip_cli.evaluation.outside import evaluate_outside, plan_text
+
+    config = resolve_config(config_path, set_)
+
+    def progress(rec: dict[str, Any]) -> None:
+        typer.echo(f"{rec['capture']}: segment {'ok' if rec.get('segment_ok') else 'failed'}, covers "
+                   f"{rec.get('covers')}, iou {_fmt(rec.get('mask_iou'), '{:.3f}')} "
+                   f"[{rec.get('error') or 'ok'}]", err=True)
+
+    result = evaluate_outside(dir_, config, workdir=keep, progress=progress)
+    table = Table(title=f"outside captures: {dir_}")
+    for col in ("capture", "segment", "canonicalize", "plan", "covers", "mask IoU"):
+        table.add_column(col, overflow="fold")
+    for r in result["records"]:
+        table.add_row(r["capture"], "ok" if r.get("segment_ok") else "failed",
+                      "ok" if r.get("to_canonicalize") else (r.get("error") or "failed"), plan_text(r.get("plan")),
+                      f"{r.get('covers')}" + (f" ({r['covered_by']})" if r.get("covered_by") else ""),
+                      _fmt(r.get("mask_iou"), "{:.3f}"))
+    s = result["summary"]
+    table.add_row("overall", f"{s['segment_ok']}/{s['captures']}", f"{s['to_canonicalize']}/{s['captures']}",
+                  f"{s['planned']}/{s['captures']} planned", f"{s['covers']}/{s['captures']}",
+                  _fmt(s.get("median_mask_iou"), "{:.3f}"), style="bold")
+    Console(width=200).print(table)
     if json_path is not None:
         write_json_atomic(json_path, result)
 

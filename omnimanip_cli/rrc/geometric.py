@@ -27,6 +27,7 @@ from omnimanip_cli.rrc.outcome import HeldGrasp, Outcome, candidate_outcome
 
 SURFACE_SAMPLES = 600
 OPENING_ACTIONS = {"insert", "place", "fit", "pour"}
+GRASP_HAND_PENETRATION_MM = 15.0
 PRESSING_ACTIONS = {"press", "hammer", "push"}
 
 
@@ -284,15 +285,19 @@ class GeometricChecker:
         allow = abs(c.distance.target) + 0.015 if (c.distance and s.action in PRESSING_ACTIONS) else 0.0
         if out.held and s.active is not None:
             pts = apply(out.T_active, self._canon_samples(s.active))
-            # into an opening the task test judges the passive object (a perceived rim is millimetres off)
-            skip = {s.active.label} | ({s.passive.label} if opening is not None else set())
+            # into an opening the task test judges the passive object (a perceived rim is millimetres off, and
+            # a container seen from the side may get a closed top)
+            skip = {s.active.label} | ({s.passive.label} if s.action in OPENING_ACTIONS else set())
             depth, who = self._penetration(pts, skip, s.passive, allow, opening)
         else:
             pts = apply(T_tcp, self._hand)
             skip = {s.passive.label} if s.action in ("grasp", "pull", "rotate") else set()
             depth, who = self._penetration(pts, skip, s.passive, allow, None)
         measured["penetration_mm"] = round(1000 * depth, 2)
-        if depth * 1000 > self.params.penetration_mm:
+        # a grasp is checked with the whole open hand at one of a few spins; solve then searches the grasp
+        # itself with its clearance test, so only a deep cut refuses the constraint here
+        limit = GRASP_HAND_PENETRATION_MM if s.action == "grasp" else self.params.penetration_mm
+        if depth * 1000 > limit:
             return Check("failure", f"it penetrates {who} by {1000 * depth:.0f} mm", measured, outcome=out.T_active)
         test = self._point_test(c, s)
         if test.ok:
