@@ -25,7 +25,8 @@ from omnimanip_cli.bench.conditions import TrialSpec
 TrialFn = Callable[[TrialSpec], dict[str, Any]]
 OnDone = Callable[[TrialSpec, dict[str, Any]], None]
 MAX_ATTEMPTS = 2  # a lost trial is retried once
-THREAD_VARS = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMEXPR_NUM_THREADS")
+THREAD_VARS = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMEXPR_NUM_THREADS",
+               "LP_NUM_THREADS")  # LP: Mesa llvmpipe, the headless EGL renderer's threads
 
 
 class ExecutorError(RuntimeError):
