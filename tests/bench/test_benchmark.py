@@ -34,7 +34,7 @@ from tests.bench import stub_trials
 
 REPO = Path(__file__).resolve().parents[2]
 TASKS = ["pour_tea", "recycle_battery", "open_jar"]
-SEEDS = [10000, 10001]
+SEEDS = [100, 101]
 
 
 def matrix(out: Path, ablations=("none",), elevations=(45.0,), noises=("realsense",), perturbs=(0.0,),
@@ -106,9 +106,9 @@ def test_a_rerun_skips_finished_trials_and_runs_only_new_ones(tmp_path: Path) ->
     assert {"seed", "config_hash", "stage_seconds", "failed_stage", "reason", "rrc_iterations"} <= t.keys()
     again = run_benchmark(matrix(out, log=str(log)), out, trial_fn=stub_trials.stub_trial)
     assert again["ran"] == 0 and again["skipped"] == 6 and len(logged(log)) == 6
-    more = run_benchmark(matrix(out, seeds=[10000, 10001, 10002], log=str(log)), out,
+    more = run_benchmark(matrix(out, seeds=[100, 101, 102], log=str(log)), out,
                          trial_fn=stub_trials.stub_trial)
-    assert more["ran"] == 3 and {line.split()[0].split("/")[1] for line in logged(log)[6:]} == {"10002"}
+    assert more["ran"] == 3 and {line.split()[0].split("/")[1] for line in logged(log)[6:]} == {"102"}
     assert len(report_json(out)["trials"]) == 9 and len(report_json(out)["runs"]) == 3
 
 
@@ -128,13 +128,13 @@ def test_a_lost_worker_costs_one_retry_and_twice_lost_is_listed_not_counted(tmp_
     assert len(trials) == 2 and all(t["attempts"] == 2 and t["status"] == "done" for t in trials)
 
     out2, log = tmp_path / "bench2", tmp_path / "calls.log"
-    run_benchmark(matrix(out2, tasks=["pour_tea"], seeds=[10000], log=str(log)), out2,
+    run_benchmark(matrix(out2, tasks=["pour_tea"], seeds=[100], log=str(log)), out2,
                   trial_fn=stub_trials.always_dies_trial, workers=2)
     data = report_json(out2)
     assert data["trials"] == [] and len(data["lost"]) == 1 and len(logged(log)) == 2
     assert "worker lost 2 times" in data["lost"][0]["reason"]
     assert "lost" in (out2 / "report.md").read_text()
-    run_benchmark(matrix(out2, tasks=["pour_tea"], seeds=[10000], log=str(log)), out2,
+    run_benchmark(matrix(out2, tasks=["pour_tea"], seeds=[100], log=str(log)), out2,
                   trial_fn=stub_trials.stub_trial)
     data = report_json(out2)
     assert len(data["trials"]) == 1 and data["lost"] == []  # the rerun retried it
@@ -142,16 +142,16 @@ def test_a_lost_worker_costs_one_retry_and_twice_lost_is_listed_not_counted(tmp_
 
 def test_a_trial_that_raises_is_a_counted_failure_at_crash(tmp_path: Path) -> None:
     out = tmp_path / "bench"
-    run_benchmark(matrix(out, tasks=["pour_tea"], seeds=[10000]), out, trial_fn=stub_trials.raising_trial)
+    run_benchmark(matrix(out, tasks=["pour_tea"], seeds=[100]), out, trial_fn=stub_trials.raising_trial)
     (t,) = report_json(out)["trials"]
     assert t["status"] == "done" and not t["success"] and t["failed_stage"] == "crash"
     assert "RuntimeError: the stub broke" in t["reason"]
 
 
-@pytest.mark.parametrize(("keep", "kept"), [("all", {10000, 10001}), ("failed", {10001}), ("none", set())])
+@pytest.mark.parametrize(("keep", "kept"), [("all", {100, 101}), ("failed", {101}), ("none", set())])
 def test_keep_prunes_trial_run_directories(tmp_path: Path, keep: str, kept: set[int]) -> None:
     out = tmp_path / "bench"
-    specs = matrix(out, tasks=["pour_tea"], keep=keep)  # the stub fails seed 10001 under none
+    specs = matrix(out, tasks=["pour_tea"], keep=keep)  # the stub fails seed 101 under none
     run_benchmark(specs, out, trial_fn=stub_trials.stub_trial)
     assert {s.seed for s in specs if Path(s.run_dir).exists()} == kept
     assert {t["seed"] for t in report_json(out)["trials"] if t["kept"]} == kept
@@ -175,7 +175,7 @@ def test_the_tables_put_the_papers_numbers_beside_ours(tmp_path: Path) -> None:
     run_benchmark(specs, out, trial_fn=stub_trials.stub_trial)
     tables = all_tables(report_json(out)["trials"])
     t1 = table(tables, "table1")
-    pour = row(t1, "`pour_tea`")  # the stub: none fails seed 10001, open-loop planning fails both
+    pour = row(t1, "`pour_tea`")  # the stub: none fails seed 101, open-loop planning fails both
     assert pour["ours: none"] == "1/2" and pour["paper: closed-loop"] == "7/10"
     assert pour["vs paper closed-loop (points)"] == "-20.0"
     assert pour["ours: open_loop_planning"] == "0/2" and pour["paper: open-loop"] == "6/10"
@@ -183,7 +183,7 @@ def test_the_tables_put_the_papers_numbers_beside_ours(tmp_path: Path) -> None:
     rigid = row(t1, "**rigid total**")
     assert rigid["paper: closed-loop"] == "15/20 (75.0%)" and rigid["ours: none"] == "2/4 (50.0%)"
     assert row(t1, "**articulated total**")["paper: closed-loop"] == "6/10 (60.0%)"
-    assert row(t1, "`open_jar`")["vs ours none (points)"] == "+0.0"  # uniform fails 10000 instead of 10001
+    assert row(t1, "`open_jar`")["vs ours none (points)"] == "+0.0"  # uniform fails 100 instead of 101
     t2 = table(tables, "sweep_elevation")
     assert t2["columns"][1:3] == ["0 deg", "45 deg"]
     assert row(t2, "paper OmniManip (`recycle_battery`)")["0 deg"] == "7/10"
@@ -231,7 +231,7 @@ def test_bench_report_names_a_missing_or_corrupt_report(tmp_path: Path) -> None:
 def test_the_cli_builds_the_matrix_from_its_options(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(records_module, "run_spec", stub_trials.stub_trial)
     out = tmp_path / "bench"
-    args = ["bench", "--tasks", "pour_tea,open_jar", "--trials", "2", "--seed-start", "10000", "--ablation", "none",
+    args = ["bench", "--tasks", "pour_tea,open_jar", "--trials", "2", "--seed-start", "100", "--ablation", "none",
             "--ablation", "open_loop_planning,reasoner_noise=0.5", "--elevations", "0,90", "--depth-noise",
             "none,heavy", "--out", str(out), "--keep", "none"]
     res = CliRunner().invoke(app, args)

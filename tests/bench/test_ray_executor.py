@@ -33,7 +33,7 @@ def test_two_trials_run_as_ray_tasks_and_only_the_driver_writes_the_report(tmp_p
     result = run_benchmark(specs, out, executor="ray", trial_fn=stub_trials.stub_trial)
     assert result["ran"] == 2
     trials = json.loads((out / "report.json").read_text())["trials"]
-    assert sorted(t["seed"] for t in trials) == [10000, 10001]
+    assert sorted(t["seed"] for t in trials) == [100, 101]
     assert all(t["attempts"] == 1 and "pid" in t["worker"] for t in trials)
     assert len(logged(log)) == 2
     again = run_benchmark(specs, out, executor="ray", trial_fn=stub_trials.stub_trial)
@@ -42,13 +42,13 @@ def test_two_trials_run_as_ray_tasks_and_only_the_driver_writes_the_report(tmp_p
 
 def test_a_trial_whose_ray_worker_died_is_retried_once(tmp_path: Path, local_ray) -> None:
     out = tmp_path / "bench"
-    specs = matrix(out, tasks=["pour_tea"], seeds=[10000], marker_dir=str(tmp_path / "markers"))
+    specs = matrix(out, tasks=["pour_tea"], seeds=[100], marker_dir=str(tmp_path / "markers"))
     run_benchmark(specs, out, executor="ray", trial_fn=stub_trials.dies_once_trial)
     (t,) = json.loads((out / "report.json").read_text())["trials"]
     assert t["status"] == "done" and t["attempts"] == 2
 
     out2 = tmp_path / "bench2"
-    run_benchmark(matrix(out2, tasks=["pour_tea"], seeds=[10000]), out2, executor="ray",
+    run_benchmark(matrix(out2, tasks=["pour_tea"], seeds=[100]), out2, executor="ray",
                   trial_fn=stub_trials.always_dies_trial)
     data = json.loads((out2 / "report.json").read_text())
     assert data["trials"] == [] and data["lost"][0]["attempts"] == 2
