@@ -136,10 +136,9 @@ def trials(
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
     command = "omnimanip bench " + " ".join(sys.argv[sys.argv.index("bench") + 1:] if "bench" in sys.argv else [])
-    echo = typer.echo
     interactive = sys.stderr.isatty()
 
-    def plan(todo: int, skipped: int) -> None:
+    def plan(todo: int, skipped: int, echo: Any = typer.echo) -> None:
         echo(f"{len(specs)} trials ({len(conds)} conditions x {len(chosen)} tasks x {trials_} seeds): "
              f"{skipped} already in {out / 'report.json'}, {todo} to run on {executor} x{workers}")
 
@@ -151,14 +150,16 @@ def trials(
                 job = bar.add_task("bench", total=len(specs))
 
                 def on_plan(todo: int, skipped: int) -> None:
-                    plan(todo, skipped)
+                    plan(todo, skipped, echo)
                     bar.update(job, completed=skipped)
 
                 def on_record(r: dict[str, Any]) -> None:
-                    bar.console.print(_line(r))
+                    bar.console.print(_line(r), markup=False, highlight=False)  # "[none, ...]" is no markup
                     bar.advance(job)
 
-                echo = bar.console.print  # type: ignore[assignment]
+                def echo(text: str) -> None:
+                    bar.console.print(text, markup=False, highlight=False)
+
                 result = run_benchmark(specs, out, executor=executor, workers=workers, ray_address=ray_address,
                                        command=command, json_copy=json_path, on_record=on_record, on_plan=on_plan)
         else:
