@@ -478,6 +478,8 @@ class PlanStep(BaseModel):
     optimizer: str = ""
     iterations: int = Field(0, ge=0)
     seconds: float = Field(0.0, ge=0)
+    notes: list[str] = Field(default_factory=list, description="what the planner gave up to make the stage "
+                             "feasible (a retreat cut short)")
 
 
 class PlanFailure(BaseModel):

@@ -21,7 +21,9 @@ opens the hand, backs off, observes afresh and calls ``replan`` (at most ``max_r
 then resumes at the latest grasp stage. Open loop runs the first plan unchanged: checks are
 recorded, nothing is re-planned or re-targeted.
 
-An ``EnvironmentError_`` from ``command`` (an unreachable pose) ends the episode: the stage failed.
+A re-targeted pose the environment refuses is commanded with half its correction, then with none (the
+planned pose, whose reach solve checked). An ``EnvironmentError_`` from ``command`` for a planned pose (an
+unreachable pose) ends the episode: the stage failed.
 """
 
 from __future__ import annotations
@@ -148,6 +150,7 @@ class Executor:
         self._held: str | None = None
         self._lifted: set[str] = set()  # objects held since this plan's observation: no longer resting
         self._released: set[str] = set()  # let go in this stage: falling or settling, not tracked till the next
+        self._scaled_back: set[int] = set()  # stages whose re-target was scaled back to stay within reach
         self._in_hand: np.ndarray | None = None  # tracked T_tcp_object of the held object
         self._in_hand_reference: np.ndarray | None = None
         self._in_hand_applied: np.ndarray | None = None
@@ -289,7 +292,7 @@ class Executor:
             s = k / n
             if smooth:
                 s = 3 * s**2 - 2 * s**3
-            self._command(self._corrected(interpolate(raw_from, raw_to, s)), self._command_grip)
+            self._command_planned(interpolate(raw_from, raw_to, s), self._command_grip)
             self._advance(duration / n)
 
     def _gripper_to(self, target: float, at_least: float = 0.0) -> None:
@@ -300,7 +303,7 @@ class Executor:
         seconds = max(cfg.control_dt, at_least, abs(target - start) * cfg.gripper_seconds)
         n = max(1, int(np.ceil(seconds / cfg.control_dt - 1e-9)))
         for k in range(1, n + 1):
-            self._command(self._corrected(self._raw_last), start + (target - start) * k / n)
+            self._command_planned(self._raw_last, start + (target - start) * k / n)
             self._advance(seconds / n)
         closed = target <= CLOSED_COMMAND < start
         if closed:
@@ -335,10 +338,34 @@ class Executor:
         cfg = self.config
         n = max(1, int(np.ceil(seconds / cfg.control_dt - 1e-9)))
         for _ in range(n):
-            self._command(self._corrected(self._raw_last), self._command_grip)
+            self._command_planned(self._raw_last, self._command_grip)
             self._advance(seconds / n)
 
     # ------------------------------------------------------------------ commands and time
+    def _command_planned(self, T_raw: np.ndarray, grip: float) -> None:
+        """A planned pose with the current corrections. A correction that takes it out of the arm's reach is
+        applied by half, then not at all (solve checked the planned pose's reach); only a planned pose the arm
+        cannot reach ends the episode."""
+        T = self._corrected(T_raw)
+        try:
+            self._command(T, grip)
+            return
+        except EnvironmentError_ as e:
+            if np.allclose(T, T_raw, atol=1e-9):
+                raise
+            refused = e
+        for share in (0.5, 0.0):
+            try:
+                self._command(interpolate(T_raw, T, share), grip)
+            except EnvironmentError_:
+                continue
+            if self._stage not in self._scaled_back:
+                self._scaled_back.add(self._stage)
+                self.log.note(self.env.time, f"stage {self._stage}: a re-targeted pose is out of reach; the "
+                                             f"correction is applied by {share:.0%}")
+            return
+        raise refused
+
     def _command(self, T: np.ndarray, grip: float) -> None:
         grip = float(np.clip(grip, 0.0, 1.0))
         self.env.command(T, grip)

@@ -46,6 +46,17 @@ GRIPPER_ACTIONS = ("press", "push", "pull", "rotate")
 UP = np.array([0.0, 0.0, 1.0])
 
 
+def cut_final_retreat(traj: Trajectory, bad: int) -> Trajectory | None:
+    """The trajectory before waypoint ``bad`` when ``bad`` and everything after it is the last stage's retreat
+    (the task's motions are done by then), else None."""
+    retreat = PHASES.index("retreat")
+    last = int(traj.stage[-1])
+    if bad < 1 or bad >= len(traj) or np.any(traj.phase[bad:] != retreat) or np.any(traj.stage[bad:] != last):
+        return None
+    return Trajectory(traj.times[:bad].copy(), traj.T_world_tcp[:bad].copy(), traj.gripper[:bad].copy(),
+                      traj.stage[:bad].copy(), traj.phase[:bad].copy(), None if traj.q is None else traj.q[:bad].copy())
+
+
 class PlanFailed(Exception):
     def __init__(self, stage_index: int, reason: str) -> None:
         self.stage_index = stage_index
@@ -137,6 +148,14 @@ class Planner:
         traj = assemble(state.segments, self.config.trajectory, self.scene.table.z)
         p = self.config.trajectory
         timed, bad = follow(self.reach, traj, self.q_start, p.max_joint_speed, p.max_joint_jump)
+        cut_note = ""
+        if timed is None and (cut := cut_final_retreat(traj, bad)) is not None:
+            # the task's motions are all reachable; only the way out after the last release is not: the arm
+            # stays where IK can still follow (an open hand that stays put leaves the task done)
+            timed, _ = follow(self.reach, cut, self.q_start, p.max_joint_speed, p.max_joint_jump)
+            if timed is not None:
+                where = np.round(traj.T_world_tcp[bad][:3, 3], 3).tolist()
+                cut_note = f"retreat cut short at waypoint {bad} (TCP at {where}): IK cannot follow it further"
         if timed is None:
             s = int(traj.stage[bad])
             where = np.round(traj.T_world_tcp[bad][:3, 3], 3).tolist()
@@ -146,6 +165,8 @@ class Planner:
         for step in steps:
             idx = np.flatnonzero(traj.stage == step.stage_index)
             step.waypoints = [int(idx[0]), int(idx[-1])] if len(idx) else [0, 0]
+        if cut_note:
+            steps[-1].notes.append(cut_note)
         return Plan(steps, traj, time.perf_counter() - t0)
 
     # ------------------------------------------------------------------ helpers

@@ -133,3 +133,22 @@ def test_a_moved_passive_object_retargets_the_stage_in_closed_loop_only(closed_l
         assert result.tracking_hz is not None and result.tracking_hz > 0
     else:
         assert result.resolves == 0 and np.allclose(offset, 0.0, atol=1e-9)
+
+
+def test_a_retarget_out_of_reach_is_scaled_back_towards_the_plan() -> None:
+    """The tray is pushed 4 cm but the arm reaches only 3 cm past the planned place: half the correction."""
+    T_block, T_pad = pose(np.eye(3), [0.5, 0.0, 0.0]), pose(np.eye(3), [0.5, 0.2, 0.0])
+    scene = {"block": (block_mesh(), T_block), "pad": (pad_mesh(), T_pad)}
+    objects = {"block": spec("block", block_mesh(), T_block), "pad": spec("pad", pad_mesh(), T_pad)}
+    planned_target = pick_and_place_plan().trajectory.T_world_tcp[7]
+    reach_x = float(planned_target[0, 3]) + 0.03
+    env = FakeEnvironment(scene=scene, unreachable=lambda T: T[0, 3] > reach_x + 1e-9)
+    env.moves.append((2.4, "pad", pose(np.eye(3), [0.54, 0.2, 0.0])))
+    executor = Executor(env, pick_and_place_plan(objects=objects), config(correction_speed=0.3))
+    result = executor.run()
+    assert not result.aborted, result.message
+    last_closed = max(k for k, (_, g) in enumerate(env.commands) if g == 0.0)
+    offset = env.commands[last_closed + 1][0][:3, 3] - planned_target[:3, 3]
+    assert np.allclose(offset, [0.02, 0.0, 0.0], atol=0.005), offset
+    assert all(T[0, 3] <= reach_x + 1e-9 for T, _ in env.commands)
+    assert any("out of reach" in text for text in executor.log.event)
