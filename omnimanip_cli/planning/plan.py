@@ -46,15 +46,12 @@ GRIPPER_ACTIONS = ("press", "push", "pull", "rotate")
 UP = np.array([0.0, 0.0, 1.0])
 
 
-def cut_final_retreat(traj: Trajectory, bad: int) -> Trajectory | None:
-    """The trajectory before waypoint ``bad`` when ``bad`` and everything after it is the last stage's retreat
-    (the task's motions are done by then), else None."""
+def only_final_retreat_from(traj: Trajectory, bad: int) -> bool:
+    """Whether waypoint ``bad`` and every one after it are the last stage's retreat (the task's motions are
+    done before it)."""
     retreat = PHASES.index("retreat")
     last = int(traj.stage[-1])
-    if bad < 1 or bad >= len(traj) or np.any(traj.phase[bad:] != retreat) or np.any(traj.stage[bad:] != last):
-        return None
-    return Trajectory(traj.times[:bad].copy(), traj.T_world_tcp[:bad].copy(), traj.gripper[:bad].copy(),
-                      traj.stage[:bad].copy(), traj.phase[:bad].copy(), None if traj.q is None else traj.q[:bad].copy())
+    return 1 <= bad < len(traj) and bool(np.all(traj.phase[bad:] == retreat) and np.all(traj.stage[bad:] == last))
 
 
 class PlanFailed(Exception):
@@ -148,19 +145,17 @@ class Planner:
         traj = assemble(state.segments, self.config.trajectory, self.scene.table.z)
         p = self.config.trajectory
         timed, bad = follow(self.reach, traj, self.q_start, p.max_joint_speed, p.max_joint_jump)
+        where = np.round(traj.T_world_tcp[bad][:3, 3], 3).tolist() if bad >= 0 else None
         cut_note = ""
-        if timed is None and (cut := cut_final_retreat(traj, bad)) is not None:
+        if bad >= 0 and timed is not None and only_final_retreat_from(traj, bad):
             # the task's motions are all reachable; only the way out after the last release is not: the arm
             # stays where IK can still follow (an open hand that stays put leaves the task done)
-            timed, _ = follow(self.reach, cut, self.q_start, p.max_joint_speed, p.max_joint_jump)
-            if timed is not None:
-                where = np.round(traj.T_world_tcp[bad][:3, 3], 3).tolist()
-                cut_note = f"retreat cut short at waypoint {bad} (TCP at {where}): IK cannot follow it further"
-        if timed is None:
+            cut_note = f"retreat cut short at waypoint {bad} (TCP at {where}): IK cannot follow it further"
+        elif bad >= 0:
             s = int(traj.stage[bad])
-            where = np.round(traj.T_world_tcp[bad][:3, 3], 3).tolist()
             raise PlanFailed(s, f"unreachable target: IK cannot follow the trajectory at waypoint {bad} "
                              f"({PHASES[int(traj.phase[bad])]}, TCP at {where})")
+        assert timed is not None
         traj = timed
         for step in steps:
             idx = np.flatnonzero(traj.stage == step.stage_index)

@@ -50,9 +50,9 @@ def follow(reach: Reach, traj: Trajectory, q_start: np.ndarray, max_speed: float
            ) -> tuple[Trajectory | None, int]:
     """The trajectory with joint angles for every waypoint (IK warm-started one from the next), slowed where
     a joint would move faster than ``max_speed`` (rad/s): interpolated waypoints are inserted there (position
-    linear, orientation slerp, gripper linear), the times re-spaced by the same dt. (None, index) at the first
+    linear, orientation slerp, gripper linear), the times re-spaced by the same dt; and -1. At the first
     waypoint IK cannot reach, or where a joint still jumps more than ``max_jump`` (rad) between inserted
-    waypoints (an IK branch flip)."""
+    waypoints (an IK branch flip): the part followed so far (None when nothing was) and that index."""
     dt = float(traj.times[1] - traj.times[0]) if len(traj) > 1 else 0.02
     limit = max_speed * dt
     q = np.asarray(q_start, float)
@@ -62,7 +62,7 @@ def follow(reach: Reach, traj: Trajectory, q_start: np.ndarray, max_speed: float
         T, g = traj.T_world_tcp[i], float(traj.gripper[i])
         q_new = reach.pose(T, q)
         if q_new is None:
-            return None, i
+            return _timed(Ts, qs, grip, stage, phase, dt), i
         step = float(np.abs(q_new - q).max()) if i > 0 else 0.0
         if i > 0 and step > limit:
             n = int(np.ceil(step / limit))
@@ -71,10 +71,8 @@ def follow(reach: Reach, traj: Trajectory, q_start: np.ndarray, max_speed: float
                 Ti = T if s == 1.0 else pose(matrix_from_quat(slerp(q0, q1, s)), prev_T[:3, 3] + s * (T[:3, 3] -
                                                                                                  prev_T[:3, 3]))
                 qi = reach.pose(Ti, q)
-                if qi is None:
-                    return None, i
-                if np.abs(qi - q).max() > max_jump:
-                    return None, i
+                if qi is None or np.abs(qi - q).max() > max_jump:
+                    return _timed(Ts, qs, grip, stage, phase, dt), i
                 Ts.append(Ti)
                 qs.append(qi)
                 grip.append(prev_g + s * (g - prev_g))
@@ -89,6 +87,13 @@ def follow(reach: Reach, traj: Trajectory, q_start: np.ndarray, max_speed: float
             phase.append(traj.phase[i])
             q = q_new
         prev_T, prev_g = T, g
+    return _timed(Ts, qs, grip, stage, phase, dt), -1
+
+
+def _timed(Ts: list[np.ndarray], qs: list[np.ndarray], grip: list[float], stage: list[int], phase: list[int],
+           dt: float) -> Trajectory | None:
     n = len(Ts)
+    if n == 0:
+        return None
     return Trajectory(times=np.arange(n) * dt, T_world_tcp=np.stack(Ts), gripper=np.asarray(grip),
-                      stage=np.asarray(stage, np.int64), phase=np.asarray(phase, np.int64), q=np.stack(qs)), -1
+                      stage=np.asarray(stage, np.int64), phase=np.asarray(phase, np.int64), q=np.stack(qs))

@@ -1,11 +1,11 @@
-"""The planner's trajectory end: a last retreat that IK cannot follow is cut short, nothing else is."""
+"""The planner's trajectory end: only a last retreat that IK cannot follow may be cut short."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from omnimanip_cli.artifacts.trajectory import PHASES, Trajectory
-from omnimanip_cli.planning.plan import cut_final_retreat
+from omnimanip_cli.planning.plan import only_final_retreat_from
 
 
 def trajectory(stages: list[int], phases: list[str]) -> Trajectory:
@@ -14,17 +14,16 @@ def trajectory(stages: list[int], phases: list[str]) -> Trajectory:
                       gripper=np.ones(n), stage=np.array(stages), phase=np.array([PHASES.index(p) for p in phases]))
 
 
-def test_the_last_stages_retreat_is_cut_before_the_first_unreachable_waypoint() -> None:
+def test_the_last_stages_retreat_may_be_cut_before_the_first_unreachable_waypoint() -> None:
     traj = trajectory([0, 0, 1, 1, 1, 1], ["grasp", "lift", "target", "release", "retreat", "retreat"])
-    cut = cut_final_retreat(traj, 5)
-    assert cut is not None and len(cut) == 5
-    assert cut.phase[-1] == PHASES.index("retreat") and cut.validate() is cut
+    assert only_final_retreat_from(traj, 5) and only_final_retreat_from(traj, 4)
 
 
 def test_an_unreachable_waypoint_before_or_between_the_retreats_is_not_cut() -> None:
     traj = trajectory([0, 0, 1, 1, 1, 1], ["grasp", "retreat", "target", "release", "retreat", "retreat"])
-    assert cut_final_retreat(traj, 1) is None  # stage 0's retreat: stage 1 still has to start from there
-    assert cut_final_retreat(traj, 2) is None  # the target itself
+    assert not only_final_retreat_from(traj, 1)  # stage 0's retreat: stage 1 still has to start from there
+    assert not only_final_retreat_from(traj, 2)  # the target itself
     held = trajectory([0, 0, 1, 1, 2, 2], ["grasp", "lift", "retreat", "retreat", "motion", "retreat"])
-    assert cut_final_retreat(held, 3) is None  # a motion follows
-    assert cut_final_retreat(held, 0) is None
+    assert not only_final_retreat_from(held, 3)  # a motion follows
+    assert not only_final_retreat_from(held, 0)
+    assert not only_final_retreat_from(held, -1)  # followed to the end: nothing to cut
