@@ -52,6 +52,10 @@ class RRCConfig(_Section):
     refine_samples: int = Field(6, ge=1, description="directions resampled in a cone on 'refine'")
     cone_deg: float = Field(20.0, gt=0, le=90, description="half-angle of the resampling cone")
     seed: int = Field(0, description="seed of the resampling")
+    resample_primitives: bool = Field(True, description="our extension of Algorithm 1: once K_i is exhausted, "
+                                      "retry its top candidate with one primitive swapped: another point of the "
+                                      "kind the action needs, another direction of the object")
+    max_alternatives: int = Field(8, ge=1, description="checks allowed in that alternatives phase")
 
 
 class VizConfig(_Section):

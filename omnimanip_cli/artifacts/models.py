@@ -403,7 +403,7 @@ class ConstraintsArtifact(Artifact):
 class RRCIteration(BaseModel):
     model_config = ConfigDict(extra="forbid")
     k: int = Field(ge=1)
-    phase: Literal["initial", "refine"]
+    phase: Literal["initial", "refine", "alternatives"]
     candidate: Constraint
     renders: list[str] = Field(default_factory=list, description="rendered outcome images, relative paths")
     verdict: Literal["success", "failure", "refine"]

@@ -4,6 +4,12 @@ k runs over K_i up to maxSteps N; the checker answers success, failure or refine
 candidate's direction v is resampled: six directions uniformly inside a cone around it replace K_i, maxSteps
 becomes M and the refine flag is set (a second refine counts as a failure). Success returns the constraint;
 exhausting the list fails the stage.
+
+One extension of ours (rrc/alternatives.py): the paper resamples a direction in a cone only, so a wrong
+interaction point, or a direction far from the right one, that every candidate of K_i shares is never
+recovered. When the list is exhausted and ``alternatives`` is given, the top candidate is tried once more with
+one primitive swapped at a time (the "alternatives" phase, up to ``max_alternatives`` checks, candidates
+already checked skipped, a refine still allowed there if none happened before).
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import numpy as np
 from omnimanip_cli.artifacts.models import Constraint
 
 Verdict = Literal["success", "failure", "refine"]
+Phase = Literal["initial", "refine", "alternatives"]
 
 
 @dataclass
@@ -32,7 +39,7 @@ class Check:
 @dataclass
 class Iteration:
     k: int
-    phase: Literal["initial", "refine"]
+    phase: Phase
     candidate: Constraint
     check: Check
     seconds: float
@@ -47,6 +54,7 @@ class RRCResult:
 
 
 Checker = Callable[[Constraint, bool, int, str], Check]  # (candidate, refining, k, phase) -> Check
+Alternatives = Callable[[Constraint], list[Constraint]]  # the candidate with one primitive swapped, best first
 
 
 def cone_directions(v: np.ndarray, half_angle_deg: float, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -82,18 +90,36 @@ def resample(c: Constraint, half_angle_deg: float, n: int, rng: np.random.Genera
     return out
 
 
+def _signature(c: Constraint) -> tuple:
+    """What a check depends on: the points, the directions and the terms (not the id or provenance)."""
+    return (c.kind, c.active.point, tuple(np.round(c.active.v, 3)), c.passive.point, tuple(np.round(c.passive.v, 3)),
+            None if c.distance is None else (c.distance.target, c.distance.along),
+            None if c.angle is None else c.angle.target_deg)
+
+
 def run_rrc(candidates: list[Constraint], checker: Checker, *, max_initial: int, max_refine: int,
-            refine_samples: int = 6, cone_deg: float = 20.0, rng: np.random.Generator | None = None) -> RRCResult:
+            refine_samples: int = 6, cone_deg: float = 20.0, rng: np.random.Generator | None = None,
+            alternatives: Alternatives | None = None, max_alternatives: int = 8) -> RRCResult:
     rng = rng if rng is not None else np.random.default_rng(0)
     queue = list(candidates)
     k, max_steps, refining = 0, max_initial, False
+    phase: Phase = "initial"
+    alternatives_tried = alternatives is None or not candidates
     iterations: list[Iteration] = []
     last_reason = "no candidate constraint"
-    while k < max_steps and k < len(queue):
+    while True:
+        if not (k < max_steps and k < len(queue)):
+            if alternatives_tried:
+                break
+            alternatives_tried = True
+            assert alternatives is not None
+            checked = {_signature(it.candidate) for it in iterations}
+            queue = [a for a in alternatives(candidates[0]) if _signature(a) not in checked][:max_alternatives]
+            k, max_steps, phase = 0, max_alternatives, "alternatives"
+            continue
         c = queue[k]
         k += 1
         t0 = time.perf_counter()
-        phase: Literal["initial", "refine"] = "refine" if refining else "initial"
         check = checker(c, refining, len(iterations) + 1, phase)
         if refining and check.verdict == "refine":  # only one refinement phase
             check = Check("failure", f"{check.reason} (already refining)", check.measured, check.renders,
@@ -102,7 +128,7 @@ def run_rrc(candidates: list[Constraint], checker: Checker, *, max_initial: int,
         last_reason = check.reason
         if check.verdict == "refine":
             queue = resample(c, cone_deg, refine_samples, rng)
-            k, max_steps, refining = 0, max_refine, True
+            k, max_steps, refining, phase = 0, max_refine, True, "refine"
         elif check.verdict == "success":
             return RRCResult(iterations, c, check.outcome, check.reason)
     return RRCResult(iterations, None, None, last_reason)

@@ -19,7 +19,9 @@ from omnimanip_cli.artifacts.models import (
 from omnimanip_cli.geometry.constraints import to_world
 from omnimanip_cli.geometry.transforms import invert
 from omnimanip_cli.reasoning.primitives.scene import PerceivedScene
+from omnimanip_cli.reasoning.rules.affordances import Affordances
 from omnimanip_cli.rrc.algorithm import Check, run_rrc
+from omnimanip_cli.rrc.alternatives import DirectionOption, primitive_alternatives
 from omnimanip_cli.rrc.geometric import GeometricChecker, StageSituation
 from omnimanip_cli.rrc.outcome import HeldGrasp, candidate_outcome
 from omnimanip_cli.rrc.renders import OutcomeRenderer
@@ -36,6 +38,8 @@ class PlanningSettings:
     refine_samples: int = 6
     cone_deg: float = 20.0
     seed: int = 0
+    resample_primitives: bool = True  # our extension: one primitive swapped once K_i is exhausted
+    max_alternatives: int = 8
 
 
 @dataclass
@@ -47,11 +51,15 @@ class StagePlan:
 def plan_stages(plan: TaskPlanArtifact, constraints: ConstraintsArtifact, scene: PerceivedScene,
                 checker: GeometricChecker, renderer: OutcomeRenderer | None, settings: PlanningSettings,
                 prefer: Callable[[str], str], judge: JudgeImages | None = None,
+                affordances: Affordances | None = None, point_scores: dict[str, float] | None = None,
+                directions: dict[str, list[DirectionOption]] | None = None,
                 ) -> tuple[list[RRCStage], dict[str, np.ndarray], str | None]:
     """Per stage the accepted constraint and outcome; images by relative name; the failure reason (or None).
 
     ``judge`` (the VLM checker) sees the renders after the geometric checker accepted the placement as
-    physically possible; without it the geometric verdict stands."""
+    physically possible; without it the geometric verdict stands. With ``affordances`` (and
+    ``settings.resample_primitives``) an exhausted K_i is retried with one primitive swapped: the stage's other
+    usable points ranked by ``point_scores`` (points.json), the objects' other ``directions``."""
     held: HeldGrasp | None = None
     records: list[RRCStage] = []
     images: dict[str, np.ndarray] = {}
@@ -80,9 +88,16 @@ def plan_stages(plan: TaskPlanArtifact, constraints: ConstraintsArtifact, scene:
                     result = verdict
             return result
 
+        alternatives = None
+        if affordances is not None and settings.resample_primitives:
+            def alternatives(c, _s=situation, _a=affordances):  # type: ignore[no-untyped-def]
+                return primitive_alternatives(c, _s.action, _s.part, _s.passive, _s.active, _a, point_scores or {},
+                                              directions or {})
+
         if settings.enabled:
             res = run_rrc(sc.candidates, check, max_initial=settings.max_initial, max_refine=settings.max_refine,
-                          refine_samples=settings.refine_samples, cone_deg=settings.cone_deg, rng=rng)
+                          refine_samples=settings.refine_samples, cone_deg=settings.cone_deg, rng=rng,
+                          alternatives=alternatives, max_alternatives=settings.max_alternatives)
             iterations = [RRCIteration(k=it.k, phase=it.phase, candidate=it.candidate, renders=it.check.renders,
                                        verdict=it.check.verdict, reason=it.check.reason, seconds=round(it.seconds, 4),
                                        measured=it.check.measured) for it in res.iterations]

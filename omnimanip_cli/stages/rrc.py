@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from omnimanip_cli.artifacts.io import read_image, write_png_atomic
-from omnimanip_cli.artifacts.models import ConstraintsArtifact, RRCArtifact
+from omnimanip_cli.artifacts.models import ConstraintsArtifact, DirectionsArtifact, PointsArtifact, RRCArtifact
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.backends import register
@@ -20,6 +20,7 @@ from omnimanip_cli.errors import BadInputError, StageFailed
 from omnimanip_cli.reasoning.factory import make_reasoner
 from omnimanip_cli.reasoning.primitives.candidates import ensure_parts
 from omnimanip_cli.reasoning.rules.affordances import load_affordances
+from omnimanip_cli.rrc.alternatives import DirectionOption
 from omnimanip_cli.rrc.geometric import GeometricChecker, GeometricParams
 from omnimanip_cli.rrc.plan import PlanningSettings, plan_stages, rrc_artifact
 from omnimanip_cli.rrc.renders import OutcomeRenderer
@@ -63,10 +64,16 @@ class RRCStage(Stage):
         renderer = OutcomeRenderer(scene, camera) if (cfg.render or judge is not None) else None
         aff = load_affordances()
         settings = PlanningSettings(cfg.enabled, cfg.max_initial, cfg.max_refine, cfg.refine_samples, cfg.cone_deg,
-                                    cfg.seed)
+                                    cfg.seed, cfg.resample_primitives, cfg.max_alternatives)
+        folder = ctx.run.stage_dir("primitives")
+        scores = {p.id: p.score for p in read_artifact(folder / "points.json", PointsArtifact).points}
+        directions: dict[str, list[DirectionOption]] = {}
+        for d in read_artifact(folder / "directions.json", DirectionsArtifact).directions:
+            directions.setdefault(d.object, []).append(DirectionOption(d.id, np.asarray(d.v_canon, float), d.score,
+                                                                       d.source == "part"))
         try:
             records, images, failure = plan_stages(plan, constraints, scene, checker, renderer, settings,
-                                                   aff.placement, judge)
+                                                   aff.placement, judge, aff, scores, directions)
         finally:
             if renderer is not None:
                 renderer.close()

@@ -55,3 +55,32 @@ def test_exhausting_every_candidate_fails_with_the_last_reason() -> None:
     result = run_rrc([_c(0), _c(1), _c(2)], lambda c, r, k, ph: Check("failure", f"bad {c.id}"), max_initial=2,
                      max_refine=6)
     assert result.accepted is None and result.reason == "bad c1" and len(result.iterations) == 2
+
+
+def test_an_exhausted_list_tries_the_alternatives_once_skipping_those_checked() -> None:
+    asked = []
+
+    def alternatives(c):  # type: ignore[no-untyped-def]
+        asked.append(c.id)
+        # c1's primitives and terms were checked in the initial phase
+        return [_c(1), _c(7, (0.0, 1.0, 0.0)), _c(8, (1.0, 0.0, 0.0)), _c(9, (0.0, -1.0, 0.0))]
+
+    result = run_rrc([_c(0), _c(1)], lambda c, r, k, ph: Check("success" if c.id == "c8" else "failure", c.id),
+                     max_initial=2, max_refine=6, alternatives=alternatives, max_alternatives=2)
+    assert asked == ["c0"] and result.accepted is not None and result.accepted.id == "c8"
+    assert [it.phase for it in result.iterations] == ["initial", "initial", "alternatives", "alternatives"]
+    failed = run_rrc([_c(0)], lambda c, r, k, ph: Check("failure", f"bad {c.id}"), max_initial=2, max_refine=6,
+                     alternatives=alternatives, max_alternatives=2)
+    assert failed.accepted is None and failed.reason == "bad c8" and len(failed.iterations) == 3
+    assert asked == ["c0", "c0"]
+
+
+def test_a_refine_in_the_points_phase_resamples_its_direction() -> None:
+    def checker(c, refining, k, phase):  # type: ignore[no-untyped-def]
+        if phase == "alternatives":
+            return Check("refine", "tilted")
+        return Check("success" if refining else "failure", c.id)
+
+    result = run_rrc([_c(0)], checker, max_initial=1, max_refine=6, alternatives=lambda c: [_c(5, (0.0, 1.0, 0.0))])
+    assert [it.phase for it in result.iterations] == ["initial", "alternatives", "refine"]
+    assert result.accepted is not None and result.accepted.id.startswith("c5-r")

@@ -109,7 +109,23 @@ def test_a_point_of_the_wrong_kind_is_refused(run) -> None:  # type: ignore[no-u
     cons.stages[1].candidates = [top.model_copy(update={"active": top.active.model_copy(
         update={"point": wrong.id, "p": wrong.p_canon})})]
     write_artifact(path, cons)
-    result = execute_stage(run, RRC, RunConfig())
+    result = execute_stage(run, RRC, RunConfig.model_validate({"rrc": {"resample_primitives": False}}))
     assert result.outcome == "failed"
     art = read_artifact(run.stage_dir("rrc") / "rrc.json", RRCArtifact)
     assert "cup/top_center is no lift active point" in art.stages[1].iterations[0].reason
+
+
+def test_a_wrong_point_shared_by_every_candidate_is_resampled(run) -> None:  # type: ignore[no-untyped-def]
+    path = run.stage_dir("primitives") / "constraints.json"
+    cons = read_artifact(path, ConstraintsArtifact)
+    top = cons.stages[1].candidates[0]
+    points = {p.id: p for p in read_artifact(run.stage_dir("primitives") / "points.json", PointsArtifact).points}
+    wrong = points["cup/top_center"]
+    cons.stages[1].candidates = [top.model_copy(update={"active": top.active.model_copy(
+        update={"point": wrong.id, "p": wrong.p_canon})})]
+    write_artifact(path, cons)
+    assert execute_stage(run, RRC, RunConfig()).outcome == "ran"
+    st = read_artifact(run.stage_dir("rrc") / "rrc.json", RRCArtifact).stages[1]
+    assert st.iterations[0].phase == "initial" and st.iterations[0].verdict == "failure"
+    assert st.iterations[-1].phase == "alternatives" and st.iterations[-1].verdict == "success"
+    assert st.accepted is not None and st.accepted.active.point == "cup/bottom_center"
