@@ -13,25 +13,37 @@ The four lists (passive and held object, point and direction) are interleaved, b
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from omnimanip_cli.artifacts.models import Constraint, Primitive
+from omnimanip_cli.artifacts.models import Constraint, DirectionsArtifact, Primitive
 from omnimanip_cli.geometry.primitives import PointCandidate
-from omnimanip_cli.reasoning.primitives.directions import AXIS_VECTORS, facts_of
+from omnimanip_cli.reasoning.primitives.directions import AXIS_VECTORS, direction_facts, facts_of
 from omnimanip_cli.reasoning.primitives.scene import PerceivedObject
 from omnimanip_cli.reasoning.rules.affordances import Affordances, selector_matches
 
 
 @dataclass
 class DirectionOption:
-    """One candidate direction of an object, as directions.json lists it."""
+    """One candidate direction of an object, as directions.json lists it, with its geometric facts."""
 
     id: str  # '<object>/<key>'
     v: np.ndarray  # canonical, unit
     score: float
-    part: bool = False  # a part direction (front, hinge): its key is a fact of its own
+    facts: list[str] = field(default_factory=list)
+
+
+def direction_options(directions: DirectionsArtifact, objects: dict[str, PerceivedObject]
+                      ) -> dict[str, list[DirectionOption]]:
+    """directions.json per object, the facts of each direction computed once (as primitives computed them)."""
+    out: dict[str, list[DirectionOption]] = {}
+    for d in directions.directions:
+        obj = objects.get(d.object)
+        v = np.asarray(d.v_canon, float)
+        facts = direction_facts(v, obj.parts, d.id.split("/", 1)[1], d.source) if obj and obj.parts else []
+        out.setdefault(d.object, []).append(DirectionOption(d.id, v, d.score, facts))
+    return out
 
 
 def ranked_points(obj: PerceivedObject, selectors: list[str], scores: dict[str, float], exclude: str | None
@@ -50,17 +62,14 @@ def ranked_points(obj: PerceivedObject, selectors: list[str], scores: dict[str, 
     return [c for *_, c in sorted(out, key=lambda t: t[:3])]
 
 
-def ranked_directions(obj: PerceivedObject, options: list[DirectionOption], selectors: list[str],
-                      exclude: np.ndarray) -> list[DirectionOption]:
-    """``obj``'s other directions, best first: those a selector names (selector order), then reasoner score."""
+def ranked_directions(options: list[DirectionOption], selectors: list[str], exclude: np.ndarray
+                      ) -> list[DirectionOption]:
+    """An object's other directions, best first: those a selector names (selector order), then reasoner score."""
     out: list[tuple[int, float, int, DirectionOption]] = []
     for i, d in enumerate(options):
         if float(np.dot(d.v, exclude)) > 0.999:
             continue
-        facts = facts_of(d.v, obj.parts) if obj.parts is not None else []
-        if d.part:
-            facts = [d.id.split("/", 1)[1], *facts]
-        order = next((j for j, sel in enumerate(selectors) if sel in facts), len(selectors))
+        order = next((j for j, sel in enumerate(selectors) if sel in d.facts), len(selectors))
         out.append((order, -d.score, i, d))
     return [d for *_, d in sorted(out, key=lambda t: t[:3])]
 
@@ -114,7 +123,7 @@ def primitive_alternatives(c: Constraint, action: str, part: str | None, passive
         if obj is None or prim.object is None or (role == "passive" and c.angle is None and not gripper):
             continue  # a passive direction that no term uses changes nothing
         selectors = aff.direction_selectors(action, role, part if role == "passive" else None)
-        options = ranked_directions(obj, directions.get(obj.label, []), selectors, np.asarray(prim.v, float))
+        options = ranked_directions(directions.get(obj.label, []), selectors, np.asarray(prim.v, float))
         lists.append([_with_direction(c, role, d) for d in options])
     out: list[Constraint] = []
     for i in range(max((len(r) for r in lists), default=0)):

@@ -20,7 +20,7 @@ from omnimanip_cli.errors import BadInputError, StageFailed
 from omnimanip_cli.reasoning.factory import make_reasoner
 from omnimanip_cli.reasoning.primitives.candidates import ensure_parts
 from omnimanip_cli.reasoning.rules.affordances import load_affordances
-from omnimanip_cli.rrc.alternatives import DirectionOption
+from omnimanip_cli.rrc.alternatives import direction_options
 from omnimanip_cli.rrc.geometric import GeometricChecker, GeometricParams
 from omnimanip_cli.rrc.plan import PlanningSettings, plan_stages, rrc_artifact
 from omnimanip_cli.rrc.renders import OutcomeRenderer
@@ -67,10 +67,7 @@ class RRCStage(Stage):
                                     cfg.seed, cfg.resample_primitives, cfg.max_alternatives)
         folder = ctx.run.stage_dir("primitives")
         scores = {p.id: p.score for p in read_artifact(folder / "points.json", PointsArtifact).points}
-        directions: dict[str, list[DirectionOption]] = {}
-        for d in read_artifact(folder / "directions.json", DirectionsArtifact).directions:
-            directions.setdefault(d.object, []).append(DirectionOption(d.id, np.asarray(d.v_canon, float), d.score,
-                                                                       d.source == "part"))
+        directions = direction_options(read_artifact(folder / "directions.json", DirectionsArtifact), scene.objects)
         try:
             records, images, failure = plan_stages(plan, constraints, scene, checker, renderer, settings,
                                                    aff.placement, judge, aff, scores, directions)

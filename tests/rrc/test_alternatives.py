@@ -1,11 +1,24 @@
 import numpy as np
 import trimesh
 
-from omnimanip_cli.artifacts.models import AngleTerm, Constraint, DistanceTerm, Primitive
+from omnimanip_cli.artifacts.models import (
+    AngleTerm,
+    Constraint,
+    DirectionsArtifact,
+    DistanceTerm,
+    InteractionDirection,
+    Primitive,
+)
 from omnimanip_cli.geometry.primitives import object_parts
 from omnimanip_cli.reasoning.primitives.scene import PerceivedObject
 from omnimanip_cli.reasoning.rules.affordances import load_affordances
-from omnimanip_cli.rrc.alternatives import DirectionOption, primitive_alternatives, ranked_directions, ranked_points
+from omnimanip_cli.rrc.alternatives import (
+    DirectionOption,
+    direction_options,
+    primitive_alternatives,
+    ranked_directions,
+    ranked_points,
+)
 
 
 def _obj(label: str, mesh: trimesh.Trimesh, open_top: bool, iid: int) -> PerceivedObject:
@@ -87,15 +100,20 @@ def test_the_held_object_and_the_object_it_acts_on_alternate() -> None:
     assert alts[1].active.point == "pen/top_center" and alts[1].passive == c.passive
 
 
-def _axes(label: str, scores: dict[str, float]) -> list[DirectionOption]:
+def _axes(obj: PerceivedObject, scores: dict[str, float]) -> list[DirectionOption]:
+    """The six signed axes as directions.json lists them, through ``direction_options`` (facts computed)."""
     axes = {"+z": (0, 0, 1), "-z": (0, 0, -1), "+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0)}
-    return [DirectionOption(f"{label}/{k}", np.asarray(v, float), scores.get(k, 0.1)) for k, v in axes.items()]
+    art = DirectionsArtifact(sampling="principal_axes", directions=[
+        InteractionDirection(id=f"{obj.label}/{k}", object=obj.label, instance_id=obj.instance_id, v_canon=list(v),
+                             v_world=list(v), score=scores.get(k, 0.1)) for k, v in axes.items()])
+    return direction_options(art, {obj.label: obj})[obj.label]
 
 
 def test_directions_the_action_names_come_first_then_the_reasoner_score() -> None:
     box = _box()
-    options = _axes("box", {"+x": 1.0, "-y": 0.8})  # a noisy caption ranked sideways axes first
-    ranked = ranked_directions(box, options, ["down", "up"], np.array([1.0, 0.0, 0.0]))
+    options = _axes(box, {"+x": 1.0, "-y": 0.8})  # a noisy caption ranked sideways axes first
+    assert "down" in options[1].facts and "up" in options[0].facts
+    ranked = ranked_directions(options, ["down", "up"], np.array([1.0, 0.0, 0.0]))
     assert [d.id for d in ranked][:3] == ["box/-z", "box/+z", "box/-y"]
     assert "box/+x" not in [d.id for d in ranked]
 
@@ -104,7 +122,7 @@ def test_a_wrong_approach_direction_gets_the_others_and_the_point_alternatives_i
     box = _box()
     c = _grasp("box/end_+x", [0.04, 0.0, 0.025]).model_copy(update={"passive": Primitive(
         object="box", point="box/end_+x", direction="box/+x", p=[0.04, 0.0, 0.025], v=[1, 0, 0])})
-    alts = primitive_alternatives(c, "grasp", None, box, None, load_affordances(), {}, {"box": _axes("box", {})})
+    alts = primitive_alternatives(c, "grasp", None, box, None, load_affordances(), {}, {"box": _axes(box, {})})
     assert alts[0].passive.point == "box/centroid" and alts[0].passive.v == [1, 0, 0]
     assert alts[1].passive.point == "box/end_+x" and alts[1].passive.v != [1, 0, 0]
     assert len({tuple(a.passive.v) for a in alts[1:]}) == len(alts) - 1 == 5  # the five other axes, once each

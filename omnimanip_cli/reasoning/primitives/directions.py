@@ -105,7 +105,13 @@ def direction_candidates(parts: ObjectParts, sampling: str, n_uniform: int) -> l
         if panel is not None and panel.normal is not None:
             out.append(DirectionCandidate("outward", panel.normal.copy(), "part"))  # out of the plate's outer face
     for d in out:
-        d.facts = facts_of(d.v, parts)
-        if d.source == "part" and d.key not in d.facts:
-            d.facts.insert(0, d.key)
+        d.facts = direction_facts(d.v, parts, d.key, d.source)
     return out
+
+
+def direction_facts(v: np.ndarray, parts: ObjectParts, key: str, source: str) -> list[str]:
+    """What a candidate direction points along; a part direction (front, hinge) is also a fact of its own."""
+    facts = facts_of(v, parts)
+    if source == "part" and key not in facts:
+        facts.insert(0, key)
+    return facts
