@@ -3,7 +3,8 @@
 A pixel belongs to an instance when its own back-projected point lies within ``eps`` of that
 instance's points. This is the projection of the instance into the camera with an exact depth
 test: a pixel sees only the front-most surface, so occluded parts of an instance never claim a
-pixel that shows the occluder.
+pixel that shows the occluder. A pixel without a reading between two pixels of one instance (the far
+side of an edge inside the object, which the depth cleaning drops) takes that instance's label.
 """
 
 from __future__ import annotations
@@ -26,7 +27,27 @@ def label_image(cloud: CameraCloud, shape: tuple[int, int], plane: Plane, instan
     hit = np.isfinite(dist)
     pix = cloud.pixels[above][hit]
     labels[pix] = instance_ids[nearest[hit]]
-    return labels.reshape(shape)
+    read = np.zeros(shape[0] * shape[1], bool)
+    read[cloud.pixels] = True
+    return fill_unread_gaps(labels.reshape(shape), read.reshape(shape))
+
+
+GAP_OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))  # row, column steps: across, down and both diagonals
+
+
+def fill_unread_gaps(labels: np.ndarray, read: np.ndarray) -> np.ndarray:
+    """Labels with each one-pixel gap of unread pixels filled where both opposite neighbours (along a
+    row, a column or a diagonal) carry the same instance: no reading is no evidence of background."""
+    out = labels.copy()
+    padded = np.pad(labels, 1)
+    h, w = labels.shape
+    gap = ~read & (labels == 0)
+    for dy, dx in GAP_OFFSETS:
+        before = padded[1 - dy:1 - dy + h, 1 - dx:1 - dx + w]
+        after = padded[1 + dy:1 + dy + h, 1 + dx:1 + dx + w]
+        fill = gap & (before > 0) & (before == after) & (out == 0)
+        out[fill] = before[fill]
+    return out
 
 
 def bbox_xyxy(mask: np.ndarray) -> list[int] | None:

@@ -49,6 +49,31 @@ SPECKLE_MAX_STEP = 0.03  # neighbours whose depths differ by less than this shar
 SPECKLE_MAX_AREA = 2e-4  # connected patches smaller than this share of the image are dropped
 SMOOTH_KERNEL = 5  # median window of the edge-preserving smoothing, pixels
 SMOOTH_MIN_NOISE = 5e-4  # relative depth noise below which the image is not smoothed (an exact render)
+FAR_EDGE_STEP = SPECKLE_MAX_STEP  # a neighbour this share nearer makes a pixel the far side of an edge
+
+
+def far_side_of_edge(code: np.ndarray, step: int) -> np.ndarray:
+    """Pixels with a reading and an 8-neighbour nearer by more than ``step`` (int16 log-depth codes, 0 no
+    reading) beyond what the neighbour's own surface slopes by (the next pixel on): the far side of a
+    depth edge, where a stereo camera's matching window straddles both surfaces. A reading there lies
+    anywhere between them (a flying pixel); one within the speckle tolerance of the background survives
+    the speckle filter and, near the table, stands a few millimetres above it beside the object,
+    stretching the object's footprint. A surface seen at a grazing angle steps as much from pixel to
+    pixel, but evenly: no edge. What is lost is one pixel of background around each near surface."""
+    h, w = code.shape
+    depth = code.astype(np.int32)
+    padded = np.pad(depth, 2)  # 0: no reading
+    out = np.zeros((h, w), bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if not (dy or dx):
+                continue
+            n1 = padded[2 + dy:2 + dy + h, 2 + dx:2 + dx + w]
+            n2 = padded[2 + 2 * dy:2 + 2 * dy + h, 2 + 2 * dx:2 + 2 * dx + w]
+            jump = depth - n1
+            slope = np.where(n2 > 0, np.abs(n1 - n2), 0)
+            out |= (n1 > 0) & (jump > step) & (jump - slope > step)
+    return (depth > 0) & out
 
 
 def relative_noise(log_depth: np.ndarray, valid: np.ndarray, step: float) -> float:
@@ -63,10 +88,13 @@ def relative_noise(log_depth: np.ndarray, valid: np.ndarray, step: float) -> flo
     return float(1.4826 * np.median(np.abs(r - np.median(r))) / np.sqrt(6.0) / LOG_DEPTH_UNIT)
 
 
-def clean_depth(depth: np.ndarray) -> np.ndarray:
+def clean_depth(depth: np.ndarray, far_edges: bool = False) -> np.ndarray:
     """Depth with speckle (isolated patches: flying pixels, mixed pixels at edges) removed, then, when
     the readings are noisy, a median over each pixel's neighbourhood where it agrees with the pixel
-    (edges stay sharp); 0 stays no reading."""
+    (edges stay sharp), and with ``far_edges`` the far side of every depth edge dropped last
+    (:func:`far_side_of_edge`, found on the raw readings); 0 stays no reading. Segmentation drops the far
+    edges, where flying pixels would stretch an object's footprint and join it to its neighbours; the
+    stages after it keep them, within the masks segmentation made."""
     import cv2
 
     d = np.asarray(depth, np.float32)
@@ -77,24 +105,28 @@ def clean_depth(depth: np.ndarray) -> np.ndarray:
     log[valid] = LOG_DEPTH_UNIT * np.log(np.clip(d[valid], LOG_DEPTH_MIN_M * 1.0001, 30.0) / LOG_DEPTH_MIN_M)
     code = np.round(log).astype(np.int16)
     step = int(round(LOG_DEPTH_UNIT * SPECKLE_MAX_STEP))
+    far_edge = far_side_of_edge(code, int(round(LOG_DEPTH_UNIT * FAR_EDGE_STEP))) if far_edges else None
     cv2.filterSpeckles(code, 0, max(4, int(SPECKLE_MAX_AREA * d.size)), step)
     keep = code > 0
     if SMOOTH_KERNEL > 1 and relative_noise(log, keep, step) >= SMOOTH_MIN_NOISE:
         smoothed = cv2.medianBlur(np.where(keep, log, 0.0).astype(np.float32), SMOOTH_KERNEL)
         log = np.where(keep & (np.abs(smoothed - log) <= step), smoothed, log)
+    if far_edge is not None:
+        keep &= ~far_edge
     out = np.zeros(d.shape, np.float32)
     out[keep] = LOG_DEPTH_MIN_M * np.exp(log[keep] / LOG_DEPTH_UNIT)
     return out
 
 
-def camera_cloud(frame: CameraFrame) -> CameraCloud:
-    pts_cam, flat = backproject_pixels(clean_depth(np.asarray(frame.depth)), np.asarray(frame.K, float))
+def camera_cloud(frame: CameraFrame, far_edges: bool = False) -> CameraCloud:
+    """The frame's cleaned readings (:func:`clean_depth`) as world points."""
+    pts_cam, flat = backproject_pixels(clean_depth(np.asarray(frame.depth), far_edges), np.asarray(frame.K, float))
     colors = np.asarray(frame.rgb).reshape(-1, 3)[flat].astype(np.float64) / 255.0
     return CameraCloud(frame.name, to_world(pts_cam, np.asarray(frame.T_world_cam, float)), colors, flat)
 
 
-def fuse(frames: Sequence[CameraFrame]) -> FusedCloud:
-    clouds = [camera_cloud(f) for f in frames]
+def fuse(frames: Sequence[CameraFrame], far_edges: bool = False) -> FusedCloud:
+    clouds = [camera_cloud(f, far_edges) for f in frames]
     return FusedCloud(
         points=np.concatenate([c.points for c in clouds]) if clouds else np.zeros((0, 3)),
         colors=np.concatenate([c.colors for c in clouds]) if clouds else np.zeros((0, 3)),

@@ -308,7 +308,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     """
     from omnimanip_cli.perception.robot import border_pixels, upward_out_of_view
 
-    fused = fuse(frames)
+    fused = fuse(frames, far_edges=True)
     ds = voxel_downsample(fused.points, params.voxel_size)
     pts = fused.points[ds]
     plane = fit_support_plane(pts, distance=params.plane_distance, iterations=params.plane_iterations,
@@ -416,8 +416,9 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     instance_points, instance_ids = grow_into(instance_points, instance_ids, pts[low], params.cluster_eps)
     labels: dict[str, np.ndarray] = {}
     for frame in frames:
-        labels[frame.name] = label_image(camera_cloud(frame), (frame.height, frame.width), plane, instance_points,
-                                         instance_ids, eps=max(params.cluster_eps, 1.5 * params.voxel_size),
+        labels[frame.name] = label_image(camera_cloud(frame, far_edges=True), (frame.height, frame.width), plane,
+                                         instance_points, instance_ids,
+                                         eps=max(params.cluster_eps, 1.5 * params.voxel_size),
                                          min_height=params.mask_min_height)
     instances = []
     for iid in range(1, len(kept) + 1):

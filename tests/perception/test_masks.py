@@ -25,3 +25,18 @@ def test_bbox_is_inclusive():
     m[1:3, 2:5] = True
     assert bbox_xyxy(m) == [2, 1, 4, 2]
     assert bbox_xyxy(np.zeros((3, 3), bool)) is None
+
+
+def test_a_one_pixel_gap_without_a_reading_inside_an_instance_is_filled():
+    from omnimanip_cli.perception.masks import fill_unread_gaps
+
+    labels = np.zeros((5, 7), np.int32)
+    labels[1:4, 0:3] = 1
+    labels[1:4, 4:7] = 1
+    read = labels > 0
+    out = fill_unread_gaps(labels, read)
+    assert (out[1:4, 3] == 1).all()  # unread between two pixels of instance 1
+    assert (out[0] == 0).all() and (out[4] == 0).all()  # beside the instance only on one side
+    seen = read.copy()
+    seen[1:4, 3] = True  # read and not the instance: the table seen between two parts
+    assert (fill_unread_gaps(labels, seen)[1:4, 3] == 0).all()

@@ -56,3 +56,21 @@ def test_clean_depth_smooths_noise_but_keeps_a_step():
     inner = np.s_[5:-5, list(range(5, 75)) + list(range(85, 155))]
     assert np.std((out - clean)[inner]) < 0.5 * np.std((noisy - clean)[inner])
     assert np.all(np.abs(out[:, 82:] - clean[:, 82:])[5:-5] < 0.02)  # no averaging across the step
+
+
+def test_clean_depth_drops_the_far_side_of_an_edge_and_its_flying_pixel():
+    depth = np.full((60, 100), 1.0, np.float32)  # the table
+    depth[20:40, 40:60] = 0.8  # an object in front of it
+    depth[30, 39] = 0.985  # a flying pixel beside the object, within the speckle tolerance of the table
+    assert clean_depth(depth)[30, 39] > 0  # kept unless asked for
+    out = clean_depth(depth, far_edges=True)
+    assert out[30, 39] == 0.0 and (out[20:40, 39] == 0.0).all() and (out[20:40, 60] == 0.0).all()
+    assert (out[20:40, 40:60] > 0).all()  # the near side stays
+    assert (out[20:40, 37] > 0).all() and (out[5:15, :] > 0).all()  # the table two pixels off stays
+
+
+
+def test_a_surface_at_a_grazing_angle_is_no_edge():
+    rows = np.arange(60, dtype=np.float32)[:, None]
+    depth = np.repeat(np.exp(0.04 * rows), 80, axis=1).astype(np.float32)  # 4 percent farther per row
+    assert (clean_depth(depth, far_edges=True) > 0).mean() > 0.95

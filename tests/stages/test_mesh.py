@@ -51,12 +51,19 @@ def _flag(run: RunDir, instance_id: int, why: str) -> None:
     write_artifact(path, inst)
 
 
+def _cup_id(run: RunDir) -> int:
+    plan = read_artifact(run.stage_dir("segment") / "task_plan.json", TaskPlanArtifact)
+    return next(o.instance_id for o in plan.objects if o.label == "cup")
+
+
 def test_entries_carry_the_plan_label_and_role(segmented: RunDir, tmp_path: Path) -> None:
     run = copy_run(segmented, tmp_path / "run")
     meshes = run_mesh(run)
     by_id = {m.instance_id: m for m in meshes.meshes}
-    assert by_id[1].label == "cup" and by_id[1].role == "both" and by_id[1].file == "mesh/cup.ply"
-    assert by_id[2].role is None and by_id[2].file == "mesh/instance_2.ply"
+    cup = _cup_id(run)
+    other = next(i for i in by_id if i != cup)
+    assert by_id[cup].label == "cup" and by_id[cup].role == "both" and by_id[cup].file == "mesh/cup.ply"
+    assert by_id[other].role is None and by_id[other].file == f"mesh/instance_{other}.ply"
 
 
 def test_plan_labels_are_spelled_as_in_the_plan_and_files_are_safe(segmented: RunDir, tmp_path: Path) -> None:
@@ -71,15 +78,17 @@ def test_plan_labels_are_spelled_as_in_the_plan_and_files_are_safe(segmented: Ru
 
 def test_a_flagged_obstacle_is_listed_not_fatal(segmented: RunDir, tmp_path: Path) -> None:
     run = copy_run(segmented, tmp_path / "run")
-    _flag(run, 3, "seen by 1 pixel")
-    entry = next(m for m in run_mesh(run).meshes if m.instance_id == 3)
+    obstacle = max(i for i in (1, 2, 3) if i != _cup_id(run))
+    _flag(run, obstacle, "seen by 1 pixel")
+    entry = next(m for m in run_mesh(run).meshes if m.instance_id == obstacle)
     assert entry.file == "" and "1 pixel" in entry.flagged
 
 
 def test_a_task_object_without_a_mesh_fails_the_stage_naming_it(segmented: RunDir, tmp_path: Path) -> None:
     run = copy_run(segmented, tmp_path / "run")
-    _flag(run, 1, "cut by the image border in every camera that sees it: partly out of view")
-    with pytest.raises(StageFailed, match=r"'cup' \(instance 1, both\): segment flagged it: cut by the image"):
+    cup = _cup_id(run)
+    _flag(run, cup, "cut by the image border in every camera that sees it: partly out of view")
+    with pytest.raises(StageFailed, match=rf"'cup' \(instance {cup}, both\): segment flagged it: cut by the image"):
         run_mesh(run)
     config = RunConfig.model_validate({"mesh": {"completion": {"min_points": 10 ** 7}}})
     with pytest.raises(StageFailed, match="'cup'.*fewer than min_points"):
