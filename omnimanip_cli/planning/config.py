@@ -26,13 +26,19 @@ class GraspParams(_Section):
     pre_grasp: float = Field(0.08, gt=0, description="back-off along the approach axis before the grasp, m")
     lift: float = Field(0.10, ge=0, description="lift after the grasp (none before an articulated motion), m")
     max_ik_checks: int = Field(40, ge=1, description="best-scored candidates checked for IK reachability")
+    next_stage_retries: int = Field(3, ge=0, description="further reachable grasps tried, in rank order, when the "
+                                    "object stage after the grasp cannot be planned with the chosen one")
     min_clearance: float = Field(0.001, ge=0, description="the open gripper may come no closer than this to the "
                                  "table and other objects, m")
     max_self_penetration: float = Field(0.003, ge=0, description="how deep the open fingers may cut the grasped "
                                         "object's perceived surface, m (perception noise)")
     observed_step_deg: float = Field(15.0, gt=0, description="closing directions about the approach tried for "
                                      "grasps measured on the observed points, deg")
-    weights: dict[str, float] = Field({"heat": 1.0, "approach": 0.5, "clearance": 0.3, "antipodal": 0.3},
+    max_skew_deg: float = Field(5.0, gt=0, le=90, description="on a thin, long part at the grasp point (a stem, a "
+                                "pen) a closing line this close to square across it scores the square term: the "
+                                "part turns square between the pads, out of the planned pose, deg")
+    weights: dict[str, float] = Field({"heat": 1.0, "approach": 0.5, "clearance": 0.3, "antipodal": 0.3,
+                                       "square": 3.0},
                                       description="score = sum of weight * term (each term 0..1)")
 
 

@@ -10,11 +10,19 @@ candidate survives when the open hand clears the table and the other objects, do
 itself, and the grasp constraint (the TCP at the grasp point, approach within the angle tolerance of the
 preferred direction) holds; the survivors are ranked by score and the first one IK reaches (pre-grasp,
 grasp, and whatever path the caller adds, e.g. the articulated motion that follows) wins.
+
+A part narrower than the pads and long at the grasp point of a long, thin object (a stem, a pen, a
+hammer's handle) turns between closing pads until it lies square across them, so a skewed grasp holds
+it in another pose than the plan assumes (a flower grasped 15 degrees off square hangs 15 degrees off
+the vase's axis): on such a part
+(:func:`part_axis`) the grasps within ``max_skew_deg`` of square score the ``square`` term (weighted to
+rank them all before any skewed one, which stays a fallback), and the observed points offer the square
+closing line itself.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,6 +39,7 @@ from omnimanip_cli.planning.sdf import raycasting_scene
 from omnimanip_cli.robot import panda
 
 MIN_SIDE_CLEARANCE = 0.003  # the open fingers pass this close to the contacts at the least
+LIFT_MARGIN = 1e-4  # m
 
 
 class NoGraspError(Exception):
@@ -181,14 +190,54 @@ class GraspSet:
                         np.concatenate([a.observed, b.observed]))
 
 
+PART_RADIUS = 0.02  # m: the observed points this close to the grasp point show the part the pads close on
+PART_MIN_ELONGATION = 2.0  # ratio of the footprint's spreads along and across for a long part
+PART_MIN_POINTS = 12
+OBJECT_MIN_ELONGATION = 3.0  # ratio of the object's footprint spreads along and across for a long, thin object
+PART_ALONG_COS = float(np.cos(np.radians(30.0)))  # the part runs this close to the object's long axis
+
+
+def _footprint_axes(points: np.ndarray, approach: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The points seen along ``approach`` (centred, projected) with the eigenvalues and eigenvectors of their
+    spread, largest last."""
+    flat = points - np.outer(points @ approach, approach)
+    flat -= flat.mean(axis=0)
+    values, vectors = np.linalg.eigh(flat.T @ flat / len(flat))
+    return flat, values, vectors
+
+
+def part_axis(points: np.ndarray, focus: np.ndarray, approach: np.ndarray) -> np.ndarray | None:
+    """The long axis of a thin part at the grasp point of a long, thin object (unit, perpendicular to
+    ``approach``), or None. The part: the observed points within PART_RADIUS of ``focus``, seen along the
+    approach, narrower than the pads and clearly longer than wide. The object: all its observed points,
+    OBJECT_MIN_ELONGATION times longer than wide, the part running along it (a stem, a pen, a hammer's
+    handle). A short object's handle (a teapot's) is no such part: the heavy body turns about the pads
+    under its weight, and no closing line on the handle alone decides how it hangs."""
+    local = points[np.linalg.norm(points - focus, axis=1) < PART_RADIUS]
+    if len(local) < PART_MIN_POINTS:
+        return None
+    flat, values, vectors = _footprint_axes(local, approach)
+    along, across = vectors[:, 2], vectors[:, 1]
+    if values[2] < PART_MIN_ELONGATION**2 * max(values[1], 1e-12):
+        return None
+    lo, hi = np.percentile(flat @ across, [2, 98])  # a stray depth sample does not widen the part
+    if hi - lo > 2 * panda.PAD_HALF_SIZE[0]:
+        return None
+    _, whole, axes = _footprint_axes(points, approach)
+    if whole[2] < OBJECT_MIN_ELONGATION**2 * max(whole[1], 1e-12) or abs(axes[:, 2] @ along) < PART_ALONG_COS:
+        return None
+    return along / np.linalg.norm(along)
+
+
 def observed_candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray | None,
-                        preferred: np.ndarray | None) -> GraspSet:
+                        preferred: np.ndarray | None, square_to: np.ndarray | None = None) -> GraspSet:
     """Grasps at the grasp point measured on the points the cameras saw: a reconstruction under depth noise
     can smear a thin part as wide as its neighbour (a hammer's handle as wide as its head), leaving no
     antipodal pair on the mesh where the hand should hold. The approach is the preferred direction (else
     from above); per closing direction about it, the observed points between the pads' faces (within the
     pads' width across, and their reach along the approach from the surface) give the width to close on
-    and the centre between the outermost ones; the narrowest closing line scores best."""
+    and the centre between the outermost ones; the narrowest closing line scores best. ``square_to``: a thin
+    part's axis (:func:`part_axis`), whose square closing line is tried too."""
     pts = obj.world_observed
     if focus is None or len(pts) < 10:
         return GraspSet(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0))
@@ -201,7 +250,11 @@ def observed_candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray
     e2 = np.cross(z, e1)
     hx, _, hz = panda.PAD_HALF_SIZE
     Ts, widths, contacts = [], [], []
-    for angle in np.radians(np.arange(0.0, 180.0, params.observed_step_deg)):
+    angles = list(np.radians(np.arange(0.0, 180.0, params.observed_step_deg)))
+    if square_to is not None:
+        across = np.cross(z, square_to)
+        angles.append(float(np.arctan2(across @ e2, across @ e1)))
+    for angle in angles:
         y = np.cos(angle) * e1 + np.sin(angle) * e2
         x = np.cross(y, z)
         rel = local - focus
@@ -309,8 +362,10 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
         focus = apply(T_obj, np.asarray(constraint.passive.p, float))
         v = T_obj[:3, :3] @ np.asarray(constraint.passive.v, float)
         preferred = v / np.linalg.norm(v)
+    axis = None if focus is None else part_axis(
+        obj.world_observed, focus, preferred if preferred is not None else np.array([0.0, 0.0, -1.0]))
     cands = GraspSet.joined(candidates(obj, params, focus, preferred, rng),
-                            observed_candidates(obj, params, focus, preferred))
+                            observed_candidates(obj, params, focus, preferred, axis))
     if not len(cands):
         raise NoGraspError(f"no antipodal pair on {obj.name}'s mesh within the gripper's {MAX_OPENING * 100:.0f} cm "
                            f"stroke and a friction cone of mu={params.friction}")
@@ -324,7 +379,9 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
     ref = preferred if preferred is not None else np.array([0.0, 0.0, -1.0])
     w = params.weights
     terms = {"heat": heat(cands.T[:, :3, 3], heat_points, params.heat_sigma),
-             "approach": (1.0 + cands.T[:, :3, 2] @ ref) / 2.0, "antipodal": cands.antipodal}
+             "approach": (1.0 + cands.T[:, :3, 2] @ ref) / 2.0, "antipodal": cands.antipodal,
+             "square": np.ones(len(cands)) if axis is None else
+             (np.abs(cands.T[:, :3, 1] @ axis) <= np.sin(np.radians(params.max_skew_deg))).astype(float)}
     score = sum(w.get(k, 0.0) * v for k, v in terms.items())
     kept: list[GraspCandidate] = []
     order = np.argsort(-score, kind="stable")
@@ -361,7 +418,9 @@ def _clear(scene: PlanningScene, obj: SceneObject, T: np.ndarray, openings: np.n
         Ts = T[sel]
         table, others, cut = _hand_clearance(scene, obj, Ts, float(opening), 60, observed[sel])
         rise = -(Ts[:, :3, 2] @ scene.table.normal)
-        shift = np.where(rise > 0.2, (params.min_clearance - table) / np.maximum(rise, 0.2), np.inf)
+        # lifted to a hair above the clearance: lifted exactly onto it, rounding fails the test below
+        target = params.min_clearance + LIFT_MARGIN
+        shift = np.where(rise > 0.2, (target - table) / np.maximum(rise, 0.2), np.inf)
         lift = (table < params.min_clearance) & (shift <= 0.75 * FINGERTIP_REACH)
         Ts[lift, :3, 3] -= shift[lift, None] * Ts[lift, :3, 2]
         if lift.any():
@@ -398,10 +457,20 @@ def _miss(c: Constraint, d: float, a: float) -> str:
 
 
 def choose_grasp(ranked: list[GraspCandidate], reachable: Callable[[GraspCandidate], bool],
-                 max_checks: int) -> GraspCandidate:
-    """The best-ranked grasp that ``reachable`` accepts (IK along the pre-grasp, grasp and what follows)."""
+                 max_checks: int, exclude: Sequence[np.ndarray] = ()) -> GraspCandidate:
+    """The best-ranked grasp that ``reachable`` accepts (IK along the pre-grasp, grasp and what follows),
+    passing over those at the poses of ``exclude`` (within 1 mm and 1 degree: grasps a later stage could
+    not be planned with)."""
     for cand in ranked[:max_checks]:
+        if any(_same_pose(cand.T_world_tcp, T) for T in exclude):
+            continue
         if reachable(cand):
             return cand
     raise NoGraspError(f"none of the {min(len(ranked), max_checks)} best antipodal grasps is reachable "
-                       "(IK fails on the pre-grasp, the grasp or the motion after it)")
+                       "(IK fails on the pre-grasp, the grasp or the motion after it)"
+                       + (f", other than the {len(exclude)} already tried" if exclude else ""))
+
+
+def _same_pose(a: np.ndarray, b: np.ndarray) -> bool:
+    turn = np.arccos(np.clip((np.trace(a[:3, :3].T @ b[:3, :3]) - 1.0) / 2.0, -1.0, 1.0))
+    return bool(np.linalg.norm(a[:3, 3] - b[:3, 3]) < 1e-3 and turn < np.radians(1.0))

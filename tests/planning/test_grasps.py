@@ -9,7 +9,7 @@ import pytest
 
 from omnimanip_cli.geometry.transforms import apply, pose, rot_z
 from omnimanip_cli.planning.config import SolveConfig
-from omnimanip_cli.planning.grasps import HeatPoint, NoGraspError, rank_grasps
+from omnimanip_cli.planning.grasps import HeatPoint, NoGraspError, part_axis, rank_grasps
 from tests.planning.scenes import Obj, box_mesh, cup_mesh, grasp_constraint, planning_scene
 
 CFG = SolveConfig()
@@ -82,3 +82,47 @@ def test_without_observed_points_the_smeared_handle_has_no_grasp() -> None:
     c = grasp_constraint(0, "hammer", "handle", [0.0, 0.0, 0.008], [0.0, 0.0, -1.0], angle_tol=30.0)
     with pytest.raises(NoGraspError):
         _rank([smeared], "hammer", c)
+
+
+def _stem_points(rng: np.random.Generator, T: np.ndarray, length: float = 0.16, radius: float = 0.004) -> np.ndarray:
+    """What the cameras see of a thin stem lying along T's x: its upper half, with 1 mm noise."""
+    s = rng.uniform(-length / 2, length / 2, 600)
+    phi = rng.uniform(0.0, np.pi, 600)
+    local = np.column_stack([s, radius * np.cos(phi), radius + radius * np.sin(phi)])
+    return apply(T, local + rng.normal(0.0, 0.001, local.shape))
+
+
+def test_part_axis_finds_a_thin_part_and_nothing_on_a_wide_one() -> None:
+    rng = np.random.default_rng(3)
+    T = pose(rot_z(0.7), (0.5, 0.1, 0.0))
+    down = np.array([0.0, 0.0, -1.0])
+    axis = part_axis(_stem_points(rng, T), T[:3, 3] + [0.0, 0.0, 0.006], down)
+    assert axis is not None and abs(axis @ T[:3, 0]) > np.cos(np.radians(3.0))
+    wide = np.column_stack([rng.uniform(-0.1, 0.1, 800), rng.uniform(-0.02, 0.02, 800), np.full(800, 0.03)])
+    assert part_axis(wide, np.array([0.0, 0.0, 0.03]), down) is None  # 4 cm across: wider than the pads
+    square = np.column_stack([rng.uniform(-0.008, 0.008, 300), rng.uniform(-0.008, 0.008, 300), np.full(300, 0.02)])
+    assert part_axis(square, np.array([0.0, 0.0, 0.02]), down) is None  # no longer than wide
+    # a teapot's handle bar is thin and long, but the pot it hangs on is no long, thin object
+    body = np.column_stack([rng.uniform(-0.05, 0.05, 3000), rng.uniform(-0.05, 0.05, 3000), np.full(3000, 0.1)])
+    bar = np.column_stack([rng.uniform(0.06, 0.1, 300), rng.uniform(-0.004, 0.004, 300), np.full(300, 0.1)])
+    assert part_axis(np.concatenate([body, bar]), np.array([0.08, 0.0, 0.1]), down) is None
+    assert part_axis(bar, np.array([0.08, 0.0, 0.1]), down) is not None
+
+
+def test_a_thin_stem_is_grasped_square_though_its_mesh_is_skewed() -> None:
+    # the reconstruction turned the stem 15 degrees: the mesh's antipodal pairs close 15 degrees off square
+    # across the stem the cameras saw, and the pads would turn it by that much on closing (the stem rests
+    # 7 mm up, on its head, as the suite's flower does near its head)
+    rng = np.random.default_rng(4)
+    T_seen = pose(rot_z(0.3), (0.5, 0.0, 0.007))
+    T_mesh = pose(rot_z(0.3 + np.radians(15.0)), (0.5, 0.0, 0.007))
+    stem = Obj("flower", box_mesh((0.16, 0.009, 0.009)), T_mesh)
+    scene = planning_scene([stem])
+    scene.objects["flower"].observed = (_stem_points(rng, T_seen) - T_mesh[:3, 3]) @ T_mesh[:3, :3]
+    c = grasp_constraint(0, "flower", "handle", [0.03, 0.0, 0.004], [0.0, 0.0, -1.0], angle_tol=60.0)
+    best = rank_grasps(scene, scene.objects["flower"], c, [], CFG.grasp, CFG.optimize, rng, keep=10)[0]
+    assert abs(best.T_world_tcp[:3, 1] @ T_seen[:3, 0]) <= np.sin(np.radians(CFG.grasp.max_skew_deg))
+    assert best.terms["square"] == 1.0
+    off = CFG.grasp.model_copy(update={"weights": {**CFG.grasp.weights, "square": 0.0}})
+    skewed = rank_grasps(scene, scene.objects["flower"], c, [], off, CFG.optimize, rng, keep=10)[0]
+    assert abs(skewed.T_world_tcp[:3, 1] @ T_seen[:3, 0]) > np.sin(np.radians(CFG.grasp.max_skew_deg))
