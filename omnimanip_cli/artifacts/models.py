@@ -469,6 +469,9 @@ class PlanStep(BaseModel):
     T_tcp_object: Mat4 | None = Field(None, description="the held object in the TCP frame (a tracked object "
                                       "pose re-targets the TCP through it); null when nothing is held")
     held_object: str | None = None
+    held_point: Vec3 | None = Field(None, description="the held object's interaction point (the constraint's "
+                                    "active point, object frame): a position-only re-target on the tracked "
+                                    "in-hand pose keeps this point where the plan put it")
     target: Mat4 = Field(description="the stage's final TCP pose, world")
     T_world_object_target: Mat4 | None = Field(None, description="the held object's pose at the target")
     gripper: Literal["open", "close", "keep"]

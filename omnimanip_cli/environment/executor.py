@@ -40,6 +40,7 @@ from omnimanip_cli.environment.episode import EpisodeLog, ExecutionPlan
 from omnimanip_cli.environment.hand import hand_boxes
 from omnimanip_cli.environment.protocol import Environment, EnvironmentError_, Observation
 from omnimanip_cli.geometry.transforms import (
+    apply,
     invert,
     matrix_from_quat,
     pose,
@@ -63,6 +64,19 @@ CLOSED_COMMAND = 1e-3  # a gripper command this low is a finished close
 
 
 APPROACH_FREEZE_M = 0.12  # see Executor._hand_closing_in
+
+
+def retargeted(moved: np.ndarray, reference: np.ndarray, *, rotation: bool,
+               point: Sequence[float] | None = None) -> np.ndarray:
+    """The new reference pose of a tracked object: the tracked pose itself (``rotation``), or the reference's
+    rotation moved so that ``point`` (object frame; the origin when None) lies where the tracked pose has it:
+    a held teapot that turned in the hand keeps its spout, not its bottom, where the plan put it."""
+    if rotation:
+        return moved
+    p = np.zeros(3) if point is None else np.asarray(point, float)
+    out = np.asarray(reference, float).copy()
+    out[:3, 3] = apply(moved, p) - out[:3, :3] @ p
+    return out
 
 
 class StageCheckFailed(Exception):
@@ -502,13 +516,9 @@ class Executor:
         d, a = pose_change(Ta, Tb)
         return d > self.config.resolve_translation or (rotation and a > self.config.resolve_rotation_deg)
 
-    def _retarget_pose(self, moved: np.ndarray, reference: np.ndarray) -> np.ndarray:
-        """The new reference: the tracked pose, or only its position (``retarget_rotation`` false)."""
-        if self.config.retarget_rotation:
-            return moved
-        out = reference.copy()
-        out[:3, 3] = moved[:3, 3]
-        return out
+    def _retarget_pose(self, moved: np.ndarray, reference: np.ndarray, point: Sequence[float] | None = None
+                       ) -> np.ndarray:
+        return retargeted(moved, reference, rotation=self.config.retarget_rotation, point=point)
 
     def _confirmed(self, key: str, T_now: np.ndarray, T_reference: np.ndarray) -> np.ndarray | None:
         """A pose that moved past the thresholds in two updates in a row that agree with each other (noise
@@ -542,7 +552,9 @@ class Executor:
                 and self._in_hand_reference is not None:
             moved = self._confirmed("in hand", self._in_hand, self._in_hand_reference)
             if moved is not None:
-                self._in_hand_reference = self._retarget_pose(moved, self._in_hand_reference)
+                # the held object's interaction point (the spout, the stem's end) is what the stage
+                # places: it is kept where planned, not the object's origin
+                self._in_hand_reference = self._retarget_pose(moved, self._in_hand_reference, step.held_point)
                 self._count_resolve(record, f"{self._held} moved in the hand: stage {stage} re-targeted")
 
     def _hand_closing_in(self, stage: int) -> bool:

@@ -16,8 +16,8 @@ Failures raise PlanFailed(stage, reason) naming the loss or the test that could 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import torch
@@ -111,6 +111,7 @@ class Planner:
         self.q_start = np.asarray(panda.HOME_Q if q_start is None else q_start, float)
         self.rng = np.random.default_rng(seed)
         self._closest_cache: dict[tuple[str, ...], object] = {}
+        self._ranked: dict[int, list[GraspCandidate]] = {}  # per grasp stage: its ranked grasps, for retries
 
     # ------------------------------------------------------------------ entry point
     def plan(self, stages: list[StageTask]) -> Plan:
@@ -126,14 +127,22 @@ class Planner:
         T0 = self.reach.ik.forward(self.q_start)
         state = _State(T0, self.q_start.copy(), 1.0)
         steps: list[PlanStep] = []
+        ahead: set[int] = set()  # object stages already planned with the grasp before them
         for i, stage in enumerate(stages):
             if stage.constraint is None:
                 raise PlanFailed(stage.index, "rrc accepted no constraint for this stage "
                                  f"({stage.failure or 'failed'})")
             nxt = stages[i + 1] if i + 1 < len(stages) else None
             t_stage = time.perf_counter()
+            if i in ahead:
+                continue
             if stage.action in GRASP_ACTIONS or stage.constraint.kind == "grasp":
-                step = self._grasp(stage, nxt, state)
+                step, after = self._grasp_for_next(stage, nxt, state)
+                if after is not None:
+                    ahead.add(i + 1)
+                    step.seconds = round(time.perf_counter() - t_stage, 4)
+                    steps.extend([step, after])
+                    continue
             elif stage.action in OBJECT_ACTIONS:
                 step = self._object_stage(stage, state)
             elif stage.action in GRIPPER_ACTIONS:
@@ -220,7 +229,43 @@ class Planner:
         state.q = q if q is not None else state.q
 
     # ------------------------------------------------------------------ grasp
-    def _grasp(self, stage: StageTask, nxt: StageTask | None, state: _State) -> PlanStep:
+    def _grasp_for_next(self, stage: StageTask, nxt: StageTask | None, state: _State
+                        ) -> tuple[PlanStep, PlanStep | None]:
+        """The grasp stage and, when an object stage follows, that stage too: the grasps are tried in rank
+        order (``grasp.next_stage_retries`` more after the first) until one lets the next stage be planned
+        (a stem grasped square may leave no reachable insertion; the next grasp may). The first failure is
+        the one raised when none does."""
+        follows = nxt is not None and nxt.constraint is not None and nxt.action in OBJECT_ACTIONS
+        if not follows:
+            return self._grasp(stage, nxt, state), None
+        assert nxt is not None
+        first: PlanFailed | None = None
+        failed: list[np.ndarray] = []
+        for _ in range(self.config.grasp.next_stage_retries + 1):
+            trial = replace(state, T=state.T.copy(), q=state.q.copy(), segments=list(state.segments))
+            try:
+                step = self._grasp(stage, nxt, trial, failed)
+            except PlanFailed:
+                if first is None:
+                    raise
+                break  # no further reachable grasp
+            t_next = time.perf_counter()
+            try:
+                after = self._object_stage(nxt, trial)
+            except PlanFailed as e:
+                first = first or e
+                assert step.grasp is not None
+                failed.append(np.asarray(step.grasp.T_world_tcp, float))
+                continue
+            after.seconds = round(time.perf_counter() - t_next, 4)
+            state.T, state.q, state.gripper, state.held, state.segments = (trial.T, trial.q, trial.gripper,
+                                                                           trial.held, trial.segments)
+            return step, after
+        assert first is not None
+        raise first
+
+    def _grasp(self, stage: StageTask, nxt: StageTask | None, state: _State,
+               exclude: Sequence[np.ndarray] = ()) -> PlanStep:
         c = stage.constraint
         assert c is not None
         name = c.passive.object or stage.passive
@@ -233,11 +278,13 @@ class Planner:
         p = self.config.grasp
         motion_next = nxt is not None and nxt.constraint is not None and nxt.constraint.motion is not None \
             and nxt.action in GRIPPER_ACTIONS
-        try:
-            ranked = rank_grasps(self.scene, obj, c, self.heat_points.get(name, []), p, self.config.optimize,
-                                 self.rng, keep=p.max_ik_checks)
-        except NoGraspError as e:
-            raise PlanFailed(stage.index, f"grasp: {e}") from e
+        if stage.index not in self._ranked:
+            try:
+                self._ranked[stage.index] = rank_grasps(self.scene, obj, c, self.heat_points.get(name, []), p,
+                                                        self.config.optimize, self.rng, keep=p.max_ik_checks)
+            except NoGraspError as e:
+                raise PlanFailed(stage.index, f"grasp: {e}") from e
+        ranked = self._ranked[stage.index]
 
         def reachable(cand: GraspCandidate) -> bool:
             poses = [cand.pre_grasp(p.pre_grasp), cand.T_world_tcp]
@@ -250,7 +297,7 @@ class Planner:
             return self.reach.path(poses[1:], q, T_from=poses[0]) is not None
 
         try:
-            cand = choose_grasp(ranked, reachable, p.max_ik_checks)
+            cand = choose_grasp(ranked, reachable, p.max_ik_checks, exclude)
         except NoGraspError as e:
             raise PlanFailed(stage.index, f"grasp: unreachable target: {e}") from e
         T_obj = obj.T_world_canon
@@ -418,7 +465,8 @@ class Planner:
             self._hold(state, "hold", stage.index, m.hammer_hold)
         self._settle_q(state)
         return PlanStep(stage_index=stage.index, action=stage.action, constraint_id=c.id, grasp=held.grasp,
-                        T_tcp_object=_r(held.T_tcp_object), held_object=held.object, target=_r(T),
+                        T_tcp_object=_r(held.T_tcp_object), held_object=held.object,
+                        held_point=[round(float(x), 6) for x in c.active.p], target=_r(T),
                         T_world_object_target=_r(T @ held.T_tcp_object), gripper=gripper, waypoints=[0, 0],
                         losses=_rounded(sol.losses), violation=_violation(sol.distance_m, sol.angle_deg),
                         optimizer=sol.optimizer, iterations=sol.iterations)

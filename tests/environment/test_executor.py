@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from omnimanip_cli.environment.config import ExecuteConfig
-from omnimanip_cli.environment.executor import Executor
+from omnimanip_cli.environment.executor import Executor, retargeted
 from omnimanip_cli.environment.protocol import Observation
-from omnimanip_cli.geometry.transforms import pose
+from omnimanip_cli.geometry.transforms import apply, pose, rot_x
 from tests.environment.fakes import FakeEnvironment, block_mesh, pad_mesh, pick_and_place_plan, spec
 
 
@@ -152,3 +152,16 @@ def test_a_retarget_out_of_reach_is_scaled_back_towards_the_plan() -> None:
     assert np.allclose(offset, [0.02, 0.0, 0.0], atol=0.005), offset
     assert all(T[0, 3] <= reach_x + 1e-9 for T, _ in env.commands)
     assert any("out of reach" in text for text in executor.log.event)
+
+
+def test_a_position_only_retarget_keeps_the_held_point_where_planned() -> None:
+    planned = pose(None, (0.0, 0.0, 0.05))  # the object in the TCP frame, as planned
+    turned = planned @ pose(rot_x(np.radians(20.0)), (0.0, 0.0, 0.0))  # it turned 20 degrees in the hand
+    spout = np.array([0.0, 0.12, 0.08])
+    ref = retargeted(turned, planned, rotation=False, point=spout)
+    assert np.allclose(ref[:3, :3], planned[:3, :3])  # rotation is not re-targeted
+    assert np.allclose(apply(ref, spout), apply(turned, spout))  # the spout is where the object really has it
+    origin_only = retargeted(turned, planned, rotation=False)
+    assert np.allclose(origin_only[:3, 3], turned[:3, 3])
+    assert np.linalg.norm(apply(origin_only, spout) - apply(turned, spout)) > 0.02
+    assert np.allclose(retargeted(turned, planned, rotation=True), turned)

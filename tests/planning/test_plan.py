@@ -27,3 +27,37 @@ def test_an_unreachable_waypoint_before_or_between_the_retreats_is_not_cut() -> 
     assert not only_final_retreat_from(held, 3)  # a motion follows
     assert not only_final_retreat_from(held, 0)
     assert not only_final_retreat_from(held, -1)  # followed to the end: nothing to cut
+
+
+def test_a_grasp_whose_next_stage_fails_gives_way_to_the_next_reachable_one(monkeypatch) -> None:
+    import pytest
+
+    from omnimanip_cli.planning.config import SolveConfig
+    from omnimanip_cli.planning.plan import PlanFailed, Planner, StageTask
+    from tests.planning.scenes import pen_and_holder, planning_scene
+
+    objs, stages = pen_and_holder()
+    tasks = [StageTask(i, s.action, s.active, s.passive, s.constraint) for i, s in enumerate(stages)]
+    first = Planner(planning_scene(objs), SolveConfig(), {}).plan(tasks).steps[0].grasp
+    assert first is not None
+
+    real = Planner._object_stage
+    tried: list[list[list[float]]] = []
+
+    def fails_with_the_first_grasp(self, stage, state):  # the insertion is unreachable from the first grasp
+        tried.append(state.held.grasp.T_world_tcp)
+        if state.held.grasp.T_world_tcp == first.T_world_tcp:
+            raise PlanFailed(stage.index, "insert: unreachable target (test)")
+        return real(self, stage, state)
+
+    monkeypatch.setattr(Planner, "_object_stage", fails_with_the_first_grasp)
+    plan = Planner(planning_scene(objs), SolveConfig(), {}).plan(tasks)
+    assert plan.steps[0].grasp is not None and plan.steps[0].grasp.T_world_tcp != first.T_world_tcp
+    # the first grasp and any others the insertion cannot be planned from are passed over, in rank order
+    assert tried[0] == first.T_world_tcp and plan.steps[0].grasp.T_world_tcp == tried[-1]
+    assert 2 <= len(tried) <= 1 + SolveConfig().grasp.next_stage_retries
+    assert [s.stage_index for s in plan.steps] == [0, 1]
+    no_retry = SolveConfig().model_copy(deep=True)
+    no_retry.grasp.next_stage_retries = 0
+    with pytest.raises(PlanFailed, match="unreachable target \\(test\\)"):
+        Planner(planning_scene(objs), no_retry, {}).plan(tasks)
