@@ -88,45 +88,54 @@ def relative_noise(log_depth: np.ndarray, valid: np.ndarray, step: float) -> flo
     return float(1.4826 * np.median(np.abs(r - np.median(r))) / np.sqrt(6.0) / LOG_DEPTH_UNIT)
 
 
-def clean_depth(depth: np.ndarray, far_edges: bool = False) -> np.ndarray:
+def clean_depth(depth: np.ndarray) -> np.ndarray:
     """Depth with speckle (isolated patches: flying pixels, mixed pixels at edges) removed, then, when
     the readings are noisy, a median over each pixel's neighbourhood where it agrees with the pixel
-    (edges stay sharp), and with ``far_edges`` the far side of every depth edge dropped last
-    (:func:`far_side_of_edge`, found on the raw readings); 0 stays no reading. Segmentation drops the far
-    edges, where flying pixels would stretch an object's footprint and join it to its neighbours; the
-    stages after it keep them, within the masks segmentation made."""
+    (edges stay sharp); 0 stays no reading."""
     import cv2
 
     d = np.asarray(depth, np.float32)
     valid = np.isfinite(d) & (d > 0)
     if not valid.any():
         return np.where(valid, d, 0.0).astype(np.float32)
-    log = np.zeros(d.shape, np.float32)
-    log[valid] = LOG_DEPTH_UNIT * np.log(np.clip(d[valid], LOG_DEPTH_MIN_M * 1.0001, 30.0) / LOG_DEPTH_MIN_M)
+    log = _log_depth(d, valid)
     code = np.round(log).astype(np.int16)
     step = int(round(LOG_DEPTH_UNIT * SPECKLE_MAX_STEP))
-    far_edge = far_side_of_edge(code, int(round(LOG_DEPTH_UNIT * FAR_EDGE_STEP))) if far_edges else None
     cv2.filterSpeckles(code, 0, max(4, int(SPECKLE_MAX_AREA * d.size)), step)
     keep = code > 0
     if SMOOTH_KERNEL > 1 and relative_noise(log, keep, step) >= SMOOTH_MIN_NOISE:
         smoothed = cv2.medianBlur(np.where(keep, log, 0.0).astype(np.float32), SMOOTH_KERNEL)
         log = np.where(keep & (np.abs(smoothed - log) <= step), smoothed, log)
-    if far_edge is not None:
-        keep &= ~far_edge
     out = np.zeros(d.shape, np.float32)
     out[keep] = LOG_DEPTH_MIN_M * np.exp(log[keep] / LOG_DEPTH_UNIT)
     return out
 
 
-def camera_cloud(frame: CameraFrame, far_edges: bool = False) -> CameraCloud:
-    """The frame's cleaned readings (:func:`clean_depth`) as world points."""
-    pts_cam, flat = backproject_pixels(clean_depth(np.asarray(frame.depth), far_edges), np.asarray(frame.K, float))
+def _log_depth(d: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    log = np.zeros(d.shape, np.float32)
+    log[valid] = LOG_DEPTH_UNIT * np.log(np.clip(d[valid], LOG_DEPTH_MIN_M * 1.0001, 30.0) / LOG_DEPTH_MIN_M)
+    return log
+
+
+def far_edge_pixels(depth: np.ndarray) -> np.ndarray:
+    """(H, W) bool: the raw readings on the far side of a depth edge (:func:`far_side_of_edge`). Segment
+    leaves them out of an object's shape descriptors: a flying pixel there that took a depth within the
+    speckle tolerance of the table stands a few millimetres above it beside the object and stretches
+    the object's footprint."""
+    d = np.asarray(depth, np.float32)
+    valid = np.isfinite(d) & (d > 0)
+    code = np.round(_log_depth(d, valid)).astype(np.int16)
+    return far_side_of_edge(code, int(round(LOG_DEPTH_UNIT * FAR_EDGE_STEP)))
+
+
+def camera_cloud(frame: CameraFrame) -> CameraCloud:
+    pts_cam, flat = backproject_pixels(clean_depth(np.asarray(frame.depth)), np.asarray(frame.K, float))
     colors = np.asarray(frame.rgb).reshape(-1, 3)[flat].astype(np.float64) / 255.0
     return CameraCloud(frame.name, to_world(pts_cam, np.asarray(frame.T_world_cam, float)), colors, flat)
 
 
-def fuse(frames: Sequence[CameraFrame], far_edges: bool = False) -> FusedCloud:
-    clouds = [camera_cloud(f, far_edges) for f in frames]
+def fuse(frames: Sequence[CameraFrame]) -> FusedCloud:
+    clouds = [camera_cloud(f) for f in frames]
     return FusedCloud(
         points=np.concatenate([c.points for c in clouds]) if clouds else np.zeros((0, 3)),
         colors=np.concatenate([c.colors for c in clouds]) if clouds else np.zeros((0, 3)),

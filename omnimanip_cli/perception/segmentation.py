@@ -21,7 +21,7 @@ from omnimanip_cli.perception.descriptors import ShapeDescriptors, color_name, r
 from omnimanip_cli.perception.errors import NothingOnPlaneError
 from omnimanip_cli.perception.masks import label_image
 from omnimanip_cli.perception.plane import Plane, fit_support_plane, support_region
-from omnimanip_cli.perception.pointcloud import FusedCloud, camera_cloud, fuse, voxel_downsample
+from omnimanip_cli.perception.pointcloud import FusedCloud, camera_cloud, far_edge_pixels, fuse, voxel_downsample
 from omnimanip_cli.perception.workspace import border_structures, in_box
 
 
@@ -47,25 +47,46 @@ class SceneSegmentation:
     skipped: list[str] = field(default_factory=list)
 
 
-def instance_cloud(fused: FusedCloud, frames: Sequence[CameraFrame], labels: dict[str, np.ndarray],
-                   iid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(points, colors, viewpoints) of every fused point whose pixel carries ``iid``."""
+def instance_mask(fused: FusedCloud, frames: Sequence[CameraFrame], labels: dict[str, np.ndarray], iid: int
+                  ) -> np.ndarray:
+    """Mask of the fused points whose pixel carries ``iid``."""
     keep = np.zeros(len(fused), bool)
     for ci, frame in enumerate(frames):
         in_cam = fused.camera_index == ci
         keep[in_cam] = labels[frame.name].reshape(-1)[fused.pixels[in_cam]] == iid
+    return keep
+
+
+def instance_cloud(fused: FusedCloud, frames: Sequence[CameraFrame], labels: dict[str, np.ndarray],
+                   iid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(points, colors, viewpoints) of every fused point whose pixel carries ``iid``."""
+    keep = instance_mask(fused, frames, labels, iid)
     eyes = np.stack([np.asarray(f.T_world_cam, float)[:3, 3] for f in frames])
     return fused.points[keep], fused.colors[keep], eyes[fused.camera_index[keep]]
 
 
+def far_edge_points(fused: FusedCloud, frames: Sequence[CameraFrame]) -> np.ndarray:
+    """Mask of the fused points read on the far side of a depth edge (:func:`far_edge_pixels`)."""
+    out = np.zeros(len(fused), bool)
+    for ci, frame in enumerate(frames):
+        in_cam = fused.camera_index == ci
+        out[in_cam] = far_edge_pixels(frame.depth).reshape(-1)[fused.pixels[in_cam]]
+    return out
+
+
 def describe(iid: int, points: np.ndarray, colors: np.ndarray, viewpoints: np.ndarray, plane: Plane,
              pixels: dict[str, int], voxel: float, label: str | None = None,
-             frames: Sequence[CameraFrame] | None = None) -> SegmentedInstance:
+             frames: Sequence[CameraFrame] | None = None, far_edge: np.ndarray | None = None) -> SegmentedInstance:
     """Descriptors of one instance from its fused points (downsampled for the normal estimate).
 
     With ``frames``, an instance seen from one level side only gets its unseen depth estimated and
-    bounded by free space (``shape.one_sided``: its depth extent is partly a guess)."""
-    sub = voxel_downsample(points, voxel / 2.0)
+    bounded by free space (``shape.one_sided``: its depth extent is partly a guess). ``far_edge``: which of
+    ``points`` were read on the far side of a depth edge; they are left out of the shape (flying pixels
+    beside the object) while at least half the points remain."""
+    shaped = np.ones(len(points), bool) if far_edge is None else ~np.asarray(far_edge, bool)
+    if shaped.sum() < max(10, len(points) // 2):
+        shaped[:] = True
+    sub = np.flatnonzero(shaped)[voxel_downsample(points[shaped], voxel / 2.0)]
     shape = shape_descriptors(points[sub], plane, viewpoints[sub], frames)
     rgb = robust_color(colors)
     return SegmentedInstance(id=iid, points=points, colors=colors, viewpoints=viewpoints, shape=shape,
@@ -308,7 +329,7 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     """
     from omnimanip_cli.perception.robot import border_pixels, upward_out_of_view
 
-    fused = fuse(frames, far_edges=True)
+    fused = fuse(frames)
     ds = voxel_downsample(fused.points, params.voxel_size)
     pts = fused.points[ds]
     plane = fit_support_plane(pts, distance=params.plane_distance, iterations=params.plane_iterations,
@@ -416,15 +437,16 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     instance_points, instance_ids = grow_into(instance_points, instance_ids, pts[low], params.cluster_eps)
     labels: dict[str, np.ndarray] = {}
     for frame in frames:
-        labels[frame.name] = label_image(camera_cloud(frame, far_edges=True), (frame.height, frame.width), plane,
-                                         instance_points, instance_ids,
-                                         eps=max(params.cluster_eps, 1.5 * params.voxel_size),
+        labels[frame.name] = label_image(camera_cloud(frame), (frame.height, frame.width), plane, instance_points,
+                                         instance_ids, eps=max(params.cluster_eps, 1.5 * params.voxel_size),
                                          min_height=params.mask_min_height)
     instances = []
+    far = far_edge_points(fused, frames)
     for iid in range(1, len(kept) + 1):
         p, c, v = instance_cloud(fused, frames, labels, iid)
         pixels = {name: int((lab == iid).sum()) for name, lab in labels.items()}
-        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames)
+        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames,
+                        far_edge=far[instance_mask(fused, frames, labels, iid)])
         if max(pixels.values()) < params.min_mask_pixels:
             inst.flagged = (f"seen by at most {max(pixels.values())} pixels in any camera "
                             f"(min_mask_pixels={params.min_mask_pixels})")

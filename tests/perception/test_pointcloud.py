@@ -1,6 +1,13 @@
 import numpy as np
 
-from omnimanip_cli.perception.pointcloud import camera_cloud, clean_depth, fuse, project, voxel_downsample
+from omnimanip_cli.perception.pointcloud import (
+    camera_cloud,
+    clean_depth,
+    far_edge_pixels,
+    fuse,
+    project,
+    voxel_downsample,
+)
 
 
 def test_backproject_then_project_returns_the_pixels(views):
@@ -58,19 +65,18 @@ def test_clean_depth_smooths_noise_but_keeps_a_step():
     assert np.all(np.abs(out[:, 82:] - clean[:, 82:])[5:-5] < 0.02)  # no averaging across the step
 
 
-def test_clean_depth_drops_the_far_side_of_an_edge_and_its_flying_pixel():
+def test_the_far_side_of_an_edge_and_its_flying_pixel_are_found():
     depth = np.full((60, 100), 1.0, np.float32)  # the table
     depth[20:40, 40:60] = 0.8  # an object in front of it
     depth[30, 39] = 0.985  # a flying pixel beside the object, within the speckle tolerance of the table
-    assert clean_depth(depth)[30, 39] > 0  # kept unless asked for
-    out = clean_depth(depth, far_edges=True)
-    assert out[30, 39] == 0.0 and (out[20:40, 39] == 0.0).all() and (out[20:40, 60] == 0.0).all()
-    assert (out[20:40, 40:60] > 0).all()  # the near side stays
-    assert (out[20:40, 37] > 0).all() and (out[5:15, :] > 0).all()  # the table two pixels off stays
+    far = far_edge_pixels(depth)
+    assert far[30, 39] and far[20:40, 39].all() and far[20:40, 60].all()
+    assert not far[20:40, 40:60].any()  # the near side is no far edge
+    assert not far[20:40, 37].any() and not far[5:15, :].any()  # nor the table two pixels off
 
 
 
 def test_a_surface_at_a_grazing_angle_is_no_edge():
     rows = np.arange(60, dtype=np.float32)[:, None]
     depth = np.repeat(np.exp(0.04 * rows), 80, axis=1).astype(np.float32)  # 4 percent farther per row
-    assert (clean_depth(depth, far_edges=True) > 0).mean() > 0.95
+    assert far_edge_pixels(depth).mean() < 0.05
