@@ -14,10 +14,9 @@ grasp, and whatever path the caller adds, e.g. the articulated motion that follo
 A part narrower than the pads and long at the grasp point of a long, thin object (a stem, a pen, a
 hammer's handle) turns between closing pads until it lies square across them, so a skewed grasp holds
 it in another pose than the plan assumes (a flower grasped 15 degrees off square hangs 15 degrees off
-the vase's axis): on such a part
-(:func:`part_axis`) the grasps within ``max_skew_deg`` of square score the ``square`` term (weighted to
-rank them all before any skewed one, which stays a fallback), and the observed points offer the square
-closing line itself.
+the vase's axis). On such a part (:func:`part_axis`) the grasps within ``max_skew_deg`` of square score
+the ``square`` term (weighted to rank them all before any skewed one, which stays a fallback), and the
+observed points offer the square closing line itself.
 """
 
 from __future__ import annotations
@@ -30,7 +29,7 @@ import open3d as o3d
 import trimesh
 
 from omnimanip_cli.artifacts.models import Constraint
-from omnimanip_cli.geometry.transforms import apply, invert
+from omnimanip_cli.geometry.transforms import apply, invert, rotation_angle
 from omnimanip_cli.planning.config import GraspParams, OptimizerParams
 from omnimanip_cli.planning.gripper import FINGERTIP_REACH, MAX_OPENING, hand_boxes, hand_points
 from omnimanip_cli.planning.losses import TorchLoss
@@ -472,5 +471,4 @@ def choose_grasp(ranked: list[GraspCandidate], reachable: Callable[[GraspCandida
 
 
 def _same_pose(a: np.ndarray, b: np.ndarray) -> bool:
-    turn = np.arccos(np.clip((np.trace(a[:3, :3].T @ b[:3, :3]) - 1.0) / 2.0, -1.0, 1.0))
-    return bool(np.linalg.norm(a[:3, 3] - b[:3, 3]) < 1e-3 and turn < np.radians(1.0))
+    return bool(np.linalg.norm(a[:3, 3] - b[:3, 3]) < 1e-3 and rotation_angle(a[:3, :3], b[:3, :3]) < np.radians(1.0))

@@ -140,7 +140,7 @@ class Planner:
                 step, after = self._grasp_for_next(stage, nxt, state)
                 if after is not None:
                     ahead.add(i + 1)
-                    step.seconds = round(time.perf_counter() - t_stage, 4)
+                    step.seconds = round(max(0.0, time.perf_counter() - t_stage - after.seconds), 4)
                     steps.extend([step, after])
                     continue
             elif stage.action in OBJECT_ACTIONS:
