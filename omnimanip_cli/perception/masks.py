@@ -3,8 +3,8 @@
 A pixel belongs to an instance when its own back-projected point lies within ``eps`` of that
 instance's points. This is the projection of the instance into the camera with an exact depth
 test: a pixel sees only the front-most surface, so occluded parts of an instance never claim a
-pixel that shows the occluder. A pixel without a reading between two pixels of one instance (the far
-side of an edge inside the object, which the depth cleaning drops) takes that instance's label.
+pixel that shows the occluder. A pixel without a reading between two pixels of one instance (the
+sensor's dropout at an edge inside the object, a speckle hole) takes that instance's label.
 """
 
 from __future__ import annotations

@@ -60,7 +60,12 @@ def instance_mask(fused: FusedCloud, frames: Sequence[CameraFrame], labels: dict
 def instance_cloud(fused: FusedCloud, frames: Sequence[CameraFrame], labels: dict[str, np.ndarray],
                    iid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(points, colors, viewpoints) of every fused point whose pixel carries ``iid``."""
-    keep = instance_mask(fused, frames, labels, iid)
+    return masked_cloud(fused, frames, instance_mask(fused, frames, labels, iid))
+
+
+def masked_cloud(fused: FusedCloud, frames: Sequence[CameraFrame], keep: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(points, colors, viewpoints) of the fused points ``keep`` selects."""
     eyes = np.stack([np.asarray(f.T_world_cam, float)[:3, 3] for f in frames])
     return fused.points[keep], fused.colors[keep], eyes[fused.camera_index[keep]]
 
@@ -443,10 +448,10 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     instances = []
     far = far_edge_points(fused, frames)
     for iid in range(1, len(kept) + 1):
-        p, c, v = instance_cloud(fused, frames, labels, iid)
+        keep = instance_mask(fused, frames, labels, iid)
+        p, c, v = masked_cloud(fused, frames, keep)
         pixels = {name: int((lab == iid).sum()) for name, lab in labels.items()}
-        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames,
-                        far_edge=far[instance_mask(fused, frames, labels, iid)])
+        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames, far_edge=far[keep])
         if max(pixels.values()) < params.min_mask_pixels:
             inst.flagged = (f"seen by at most {max(pixels.values())} pixels in any camera "
                             f"(min_mask_pixels={params.min_mask_pixels})")

@@ -129,13 +129,13 @@ class Planner:
         steps: list[PlanStep] = []
         ahead: set[int] = set()  # object stages already planned with the grasp before them
         for i, stage in enumerate(stages):
+            if i in ahead:
+                continue
             if stage.constraint is None:
                 raise PlanFailed(stage.index, "rrc accepted no constraint for this stage "
                                  f"({stage.failure or 'failed'})")
             nxt = stages[i + 1] if i + 1 < len(stages) else None
             t_stage = time.perf_counter()
-            if i in ahead:
-                continue
             if stage.action in GRASP_ACTIONS or stage.constraint.kind == "grasp":
                 step, after = self._grasp_for_next(stage, nxt, state)
                 if after is not None:
