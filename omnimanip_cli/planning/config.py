@@ -32,6 +32,10 @@ class GraspParams(_Section):
                                  "table and other objects, m")
     max_self_penetration: float = Field(0.003, ge=0, description="how deep the open fingers may cut the grasped "
                                         "object's perceived surface, m (perception noise)")
+    observed_extra_opening: float = Field(0.01, ge=0, description="further opening on each side for grasps "
+                                          "measured on the observed points, where the open hand clears: the "
+                                          "cameras may have seen one side of the part, whose far side then runs "
+                                          "past the measured width, m")
     observed_step_deg: float = Field(15.0, gt=0, description="closing directions about the approach tried for "
                                      "grasps measured on the observed points, deg")
     max_skew_deg: float = Field(5.0, gt=0, le=90, description="on a thin, long part at the grasp point (a stem, a "

@@ -384,10 +384,10 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
     score = sum(w.get(k, 0.0) * v for k, v in terms.items())
     kept: list[GraspCandidate] = []
     order = np.argsort(-score, kind="stable")
+    assert cands.observed is not None
     for chunk in np.array_split(order, max(1, int(np.ceil(len(order) / 64)))):
-        openings = np.minimum(MAX_OPENING, cands.width[chunk] + 2 * params.finger_clearance)
-        assert cands.observed is not None
-        T, clear = _clear(scene, obj, cands.T[chunk], openings, params, cands.observed[chunk])
+        T, clear, openings = _clear_opened(scene, obj, cands.T[chunk], cands.width[chunk], params,
+                                           cands.observed[chunk])
         for j, i in enumerate(chunk):
             if np.isfinite(clear[j]):
                 terms_i = {k: float(v[i]) for k, v in terms.items()}
@@ -401,6 +401,27 @@ def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint |
         raise NoGraspError(f"all {len(cands)} antipodal grasps on {obj.name} that meet the grasp constraint make the "
                            "open hand hit the table, another object or the object itself")
     return sorted(kept, key=lambda c: -c.score)[:keep]
+
+
+def _clear_opened(scene: PlanningScene, obj: SceneObject, T: np.ndarray, width: np.ndarray, params: GraspParams,
+                  observed: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_clear` at the opening each grasp comes in with (width plus the finger clearance each side), and
+    for a grasp measured on the observed points ``observed_extra_opening`` more where the hand still clears: a
+    bar seen from one side measures narrower than it is, its centre off towards the camera, and a pad opened
+    only by the clearance would come down on its unseen side. Returns the poses, clearances and openings."""
+    openings = np.minimum(MAX_OPENING, width + 2 * params.finger_clearance)
+    wide = observed & (params.observed_extra_opening > 0)
+    if not wide.any():
+        return (*_clear(scene, obj, T, openings, params, observed), openings)
+    wider = np.minimum(MAX_OPENING, openings + 2 * params.observed_extra_opening)
+    T_out, clear = _clear(scene, obj, T, np.where(wide, wider, openings), params, observed)
+    openings = np.where(wide, wider, openings)
+    retry = np.flatnonzero(wide & ~np.isfinite(clear))
+    if len(retry):
+        narrow = np.minimum(MAX_OPENING, width[retry] + 2 * params.finger_clearance)
+        T_out[retry], clear[retry] = _clear(scene, obj, T[retry], narrow, params, observed[retry])
+        openings[retry] = narrow
+    return T_out, clear, openings
 
 
 def _clear(scene: PlanningScene, obj: SceneObject, T: np.ndarray, openings: np.ndarray, params: GraspParams,

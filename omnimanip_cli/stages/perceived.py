@@ -12,15 +12,20 @@ from omnimanip_cli.artifacts.observation import read_observation
 from omnimanip_cli.artifacts.rundir import RunDir
 from omnimanip_cli.artifacts.store import read_artifact
 from omnimanip_cli.errors import StageFailed
-from omnimanip_cli.perception.pointcloud import camera_cloud
+from omnimanip_cli.perception.pointcloud import camera_cloud, far_edge_pixels
 from omnimanip_cli.reasoning.primitives.scene import PerceivedObject, PerceivedScene
 
 
 def _attach_observed(objects: dict[str, PerceivedObject], frames: dict, masks: dict[str, np.ndarray]) -> None:
-    """Each task object's observed points (every camera, its mask), in its canonical frame."""
+    """Each task object's observed points (every camera, its mask), in its canonical frame, without the
+    readings on the far side of a depth edge: flying pixels between a thin part and what lies behind it
+    stand beyond and below the part (a teapot's handle bar measured down to the table and 3 cm further
+    out), and these points place its grasp point and the pads."""
     clouds = {cam: camera_cloud(f) for cam, f in frames.items()}
+    far = {cam: far_edge_pixels(np.asarray(f.depth)).reshape(-1) for cam, f in frames.items()}
     for obj in objects.values():
-        pts = [c.points[masks[cam].reshape(-1)[c.pixels] == obj.instance_id] for cam, c in clouds.items()]
+        pts = [c.points[(masks[cam].reshape(-1)[c.pixels] == obj.instance_id) & ~far[cam][c.pixels]]
+               for cam, c in clouds.items()]
         world = np.concatenate(pts) if pts else np.zeros((0, 3))
         T = obj.T_world_canon
         obj.observed = (world - T[:3, 3]) @ T[:3, :3]

@@ -126,3 +126,30 @@ def test_a_thin_stem_is_grasped_square_though_its_mesh_is_skewed() -> None:
     off = CFG.grasp.model_copy(update={"weights": {**CFG.grasp.weights, "square": 0.0}})
     skewed = rank_grasps(scene, scene.objects["flower"], c, [], off, CFG.optimize, rng, keep=10)[0]
     assert abs(skewed.T_world_tcp[:3, 1] @ T_seen[:3, 0]) > np.sin(np.radians(CFG.grasp.max_skew_deg))
+
+
+def _hammer_seen(rng: np.random.Generator, T: np.ndarray, obstacles: list[Obj]):
+    smeared = Obj("hammer", box_mesh((0.20, 0.10, 0.016)), T)
+    scene = planning_scene([smeared, *obstacles])
+    top = np.column_stack([rng.uniform(-0.1, 0.1, 400), rng.uniform(-0.011, 0.011, 400), np.full(400, 0.016)])
+    sides = np.column_stack([rng.uniform(-0.1, 0.1, 200), np.repeat([-0.011, 0.011], 100),
+                             rng.uniform(0.0, 0.016, 200)])
+    scene.objects["hammer"].observed = np.concatenate([top, sides]) + rng.normal(0.0, 0.001, (600, 3))
+    return scene
+
+
+@pytest.mark.parametrize("crowded", [False, True])
+def test_an_observed_grasp_opens_wider_only_where_the_hand_clears(crowded: bool) -> None:
+    # a part measured on the observed points may run past what the cameras saw: the hand opens by
+    # observed_extra_opening more each side, unless that hits a neighbour (a block 4.8 cm beside the handle's
+    # axis, within the wide fingers' reach but clear of the plain opening's)
+    rng = np.random.default_rng(1)
+    T = pose(None, (0.5, 0.0, 0.0))
+    block = Obj("block", box_mesh((0.2, 0.02, 0.03)), pose(None, (0.5, 0.058, 0.0)))
+    scene = _hammer_seen(rng, T, [block] if crowded else [])
+    c = grasp_constraint(0, "hammer", "handle", [0.0, 0.0, 0.016], [0.0, 0.0, -1.0], angle_tol=30.0)
+    best = rank_grasps(scene, scene.objects["hammer"], c, [], CFG.grasp, CFG.optimize, rng, keep=5)[0]
+    g = CFG.grasp
+    extra = 0.0 if crowded else g.observed_extra_opening
+    assert best.width == pytest.approx(0.022, abs=0.005)
+    assert best.opening == pytest.approx(best.width + 2 * (g.finger_clearance + extra), abs=1e-6)
