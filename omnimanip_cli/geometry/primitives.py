@@ -566,11 +566,22 @@ def _panel(parts: ObjectParts, s: np.ndarray) -> None:
 
 SKIRT_HEIGHT = 0.012  # m: a reconstruction may grow a thin skirt of table points round an object's foot
 SKIRT_MARGIN = 0.012  # m beyond the footprint of what stands above it
+# a low piece of at least LYING_PART_MIN_CELLS grid cells that starts within SKIRT_MAX_REACH of the footprint and
+# reaches farther out is a part lying flat when narrow: at most LYING_PART_MAX_WIDTH wide and LYING_PART_ELONGATION
+# times as long as wide (a stem the reconstruction widened, or its end beyond a gap; not a base plate the walls
+# stand on, nor a stray patch of noise)
+SKIRT_MAX_REACH = 0.04  # m
+LYING_PART_MAX_WIDTH = 0.07  # m
+LYING_PART_ELONGATION = 1.5
+LYING_PART_MIN_CELLS = 20  # of 3 mm: 1.8 cm^2
 
 
 def _without_skirt(s: np.ndarray) -> np.ndarray:
     """Drop samples of a thin band at the foot that reach out beyond the footprint of the object above it
-    (depth noise at the table joins a rim of table points to the mask); a flat object keeps its samples."""
+    (depth noise at the table joins a rim of table points to the mask); a flat object keeps its samples, and
+    so does a narrow low piece near the footprint reaching more than SKIRT_MAX_REACH out of it: a part
+    lying flat on the table (a flower's stem, whose far end stands lower than the skirt's height), not a rim of
+    noise nor a base plate (a cabinet's, round which only the walls stand above the band)."""
     z = s[:, 2] - s[:, 2].min()
     if np.ptp(z) < 3 * SKIRT_HEIGHT:
         return s
@@ -585,8 +596,27 @@ def _without_skirt(s: np.ndarray) -> np.ndarray:
     occ[rows, cols] = 1
     footprint = cv2.dilate(_fill(occ), _disk(int(round(SKIRT_MARGIN / px))))  # filled: a cup's floor stays
     rows, cols = _pixels_of(s[low, :2], lo, px, occ.shape)
+    outside = np.zeros_like(occ)
+    outside[rows, cols] = 1
+    outside &= 1 - footprint
+    # pieces of the band outside the footprint (joined across a sample gap or two), and how far each reaches
+    count, pieces = cv2.connectedComponents(cv2.dilate(outside, np.ones((3, 3), np.uint8)), connectivity=8)
+    reach = cv2.distanceTransform((1 - footprint).astype(np.uint8), cv2.DIST_L2, 5) * px
+    lying = np.zeros(count, bool)
+    for k in range(1, count):
+        rows_k, cols_k = np.nonzero((pieces == k) & (outside > 0))
+        out_k = reach[rows_k, cols_k]
+        if len(rows_k) < LYING_PART_MIN_CELLS or out_k.max() <= SKIRT_MAX_REACH or out_k.min() > SKIRT_MAX_REACH:
+            continue
+        (_, _), (w, h), _ = cv2.minAreaRect(np.column_stack([cols_k, rows_k]).astype(np.float32))
+        short, long = (min(w, h) + 1) * px, (max(w, h) + 1) * px
+        lying[k] = short <= min(LYING_PART_MAX_WIDTH, long / LYING_PART_ELONGATION)
+        if DEBUG:
+            print(f"  low piece: {len(rows_k)} cells, {out_k.min():.3f} to {out_k.max():.3f} out, "
+                  f"{short:.3f} x {long:.3f}: {'lying' if lying[k] else 'skirt'}")
     keep = np.ones(len(s), bool)
-    keep[np.flatnonzero(low)[footprint[rows, cols] == 0]] = False
+    drop = (footprint[rows, cols] == 0) & ~lying[pieces[rows, cols]]
+    keep[np.flatnonzero(low)[drop]] = False
     return s[keep] if keep.sum() >= 0.5 * len(s) else s
 
 

@@ -20,6 +20,17 @@ class GeometricSegmentParams(_Section):
     max_height: float = Field(0.6, gt=0, description="points higher than this above the plane are ignored")
     mask_min_height: float = Field(0.006, ge=0, description="pixels this high above the plane may join a "
                                    "mask (the foot of an object below min_height)")
+    colour_min_height: float = Field(0.002, ge=0, description="readings between this height above the plane and "
+                                     "mask_min_height may join an instance and its mask where their colour is "
+                                     "unlike the table's and they lie on no far edge (a thin stem lying on the "
+                                     "table stands within the depth noise of it); >= mask_min_height: off, m")
+    table_colour_sigmas: float = Field(5.0, gt=0, description="a reading is table-coloured within this many robust "
+                                       "deviations of the table's median chromaticity")
+    table_colour_min: float = Field(0.02, ge=0, description="the least chromaticity distance that is unlike the "
+                                    "table")
+    colour_min_saturation: float = Field(0.03, ge=0, description="readings nearer grey than this chromaticity "
+                                         "distance never join by colour (a shadow on the table, the shaded foot "
+                                         "of a white object)")
     cluster_eps: float = Field(0.022, gt=0, description="clustering neighbourhood, m")
     merge_gap: float = Field(0.07, ge=0, description="clusters of one colour this close join when no camera saw "
                              "through the gap between them (one object seen in pieces); 0: never, m")

@@ -70,13 +70,17 @@ def dense_footprint(local: np.ndarray) -> np.ndarray:
 
 
 def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray | None = None,
-                      frames: Sequence[CameraFrame] | None = None) -> ShapeDescriptors:
+                      frames: Sequence[CameraFrame] | None = None,
+                      cavity: tuple[np.ndarray, np.ndarray] | None = None) -> ShapeDescriptors:
     """Gravity-aligned oriented box (min-area rectangle of the footprint) and the cavity test.
 
     ``viewpoints``: (N, 3) position of the camera that saw each point, for the cavity test.
     ``frames``: the cameras, to bound the unseen depth of an object seen from one level side only
     (see :func:`one_sided_depth`); without them such an object keeps its visible (shell) depth.
+    ``cavity``: the points and viewpoints the cavity test reads instead (all of an object's readings
+    where ``points`` leave some out: the inside of a cup lies on the far side of its rim's edge).
     """
+    cavity_pts, cavity_views = cavity if cavity is not None else (points, viewpoints)
     T = plane.frame(points.mean(axis=0))
     local = (points - T[:3, 3]) @ T[:3, :3]
     (cx, cy), (w, h), angle = cv2.minAreaRect(local[dense_footprint(local), :2].astype(np.float32))
@@ -92,7 +96,7 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     open_top: bool | None = False
     tested = viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02
     if tested:
-        open_top = cavity_seen(points, viewpoints, center, plane.normal, frames,
+        open_top = cavity_seen(cavity_pts, cavity_views, center, plane.normal, frames,
                                top_center=center + plane.normal * top / 2)
     shape = ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
                              aspect=float(top / max(w, 1e-4)), open_top=open_top)
@@ -105,7 +109,7 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
                 # a front shell too thin for the cavity test is no closed top: ask the test about
                 # the deepened object (None when no camera looked down into its top)
                 shape = replace(shape, open_top=cavity_seen(
-                    points, viewpoints, shape.center, plane.normal, frames,
+                    cavity_pts, cavity_views, shape.center, plane.normal, frames,
                     top_center=shape.center + plane.normal * top / 2))
     return shape
 

@@ -3,8 +3,10 @@
 A pixel belongs to an instance when its own back-projected point lies within ``eps`` of that
 instance's points. This is the projection of the instance into the camera with an exact depth
 test: a pixel sees only the front-most surface, so occluded parts of an instance never claim a
-pixel that shows the occluder. A pixel without a reading between two pixels of one instance (the
-sensor's dropout at an edge inside the object, a speckle hole) takes that instance's label.
+pixel that shows the occluder. Near the table, where the depth cannot tell an object from it, the
+colour may (:mod:`omnimanip_cli.perception.table_colour`). A pixel without a reading between two
+pixels of one instance (the sensor's dropout at an edge inside the object, a speckle hole) takes that
+instance's label.
 """
 
 from __future__ import annotations
@@ -14,15 +16,28 @@ from scipy.spatial import cKDTree
 
 from omnimanip_cli.perception.plane import Plane
 from omnimanip_cli.perception.pointcloud import CameraCloud
+from omnimanip_cli.perception.table_colour import TableColour
 
 
 def label_image(cloud: CameraCloud, shape: tuple[int, int], plane: Plane, instance_points: np.ndarray,
-                instance_ids: np.ndarray, *, eps: float, min_height: float) -> np.ndarray:
-    """int32 (H, W): 0 background, else the id of the instance whose points are nearest the pixel's point."""
+                instance_ids: np.ndarray, *, eps: float, min_height: float,
+                table: TableColour | None = None, colour_min_height: float | None = None,
+                far_edge: np.ndarray | None = None) -> np.ndarray:
+    """int32 (H, W): 0 background, else the id of the instance whose points are nearest the pixel's point.
+    Pixels higher than ``min_height`` above the plane may join; with ``table``, those between
+    ``colour_min_height`` and ``min_height`` may too where their colour is unlike the table's, unless
+    ``far_edge`` (per pixel, flat) marks them: a flying pixel's colour is a mix."""
     labels = np.zeros(shape[0] * shape[1], np.int32)
     if len(instance_points) == 0 or len(cloud.points) == 0:
         return labels.reshape(shape)
-    above = plane.height(cloud.points) > min_height
+    h = plane.height(cloud.points)
+    above = h > min_height
+    if table is not None and colour_min_height is not None and colour_min_height < min_height:
+        low = (h > colour_min_height) & ~above
+        if far_edge is not None:
+            low &= ~far_edge[cloud.pixels]
+        low[low] = table.unlike(cloud.colors[low])
+        above |= low
     dist, nearest = cKDTree(instance_points).query(cloud.points[above], distance_upper_bound=eps)
     hit = np.isfinite(dist)
     pix = cloud.pixels[above][hit]

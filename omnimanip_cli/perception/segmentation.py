@@ -22,6 +22,7 @@ from omnimanip_cli.perception.errors import NothingOnPlaneError
 from omnimanip_cli.perception.masks import label_image
 from omnimanip_cli.perception.plane import Plane, fit_support_plane, support_region
 from omnimanip_cli.perception.pointcloud import FusedCloud, camera_cloud, far_edge_pixels, fuse, voxel_downsample
+from omnimanip_cli.perception.table_colour import TableColour
 from omnimanip_cli.perception.workspace import border_structures, in_box
 
 
@@ -86,17 +87,36 @@ def describe(iid: int, points: np.ndarray, colors: np.ndarray, viewpoints: np.nd
 
     With ``frames``, an instance seen from one level side only gets its unseen depth estimated and
     bounded by free space (``shape.one_sided``: its depth extent is partly a guess). ``far_edge``: which of
-    ``points`` were read on the far side of a depth edge; they are left out of the shape (flying pixels
-    beside the object) while at least half the points remain."""
+    ``points`` were read on the far side of a depth edge; they are left out of the box (flying pixels
+    beside the object) while at least half the points remain, not out of the cavity test (a cup's inside
+    lies on the far side of its rim's edge: without it a Meta-World mug lost its open top)."""
     shaped = np.ones(len(points), bool) if far_edge is None else ~np.asarray(far_edge, bool)
     if shaped.sum() < max(10, len(points) // 2):
         shaped[:] = True
     sub = np.flatnonzero(shaped)[voxel_downsample(points[shaped], voxel / 2.0)]
-    shape = shape_descriptors(points[sub], plane, viewpoints[sub], frames)
+    cavity = None
+    if not shaped.all():
+        every = voxel_downsample(points, voxel / 2.0)
+        cavity = (points[every], viewpoints[every])
+    shape = shape_descriptors(points[sub], plane, viewpoints[sub], frames, cavity=cavity)
     rgb = robust_color(colors)
     return SegmentedInstance(id=iid, points=points, colors=colors, viewpoints=viewpoints, shape=shape,
                              mean_color=colors.mean(axis=0), color_name=color_name(rgb), pixels=pixels,
                              label=label)
+
+
+def _low_readings(colors: np.ndarray, h: np.ndarray, inside: np.ndarray, far_edge: np.ndarray,
+                  table: TableColour | None, params: GeometricSegmentParams) -> np.ndarray:
+    """The readings under min_height that may join an instance (:func:`grow_into`): those above mask_min_height
+    and, where the table's colour is known, those above colour_min_height whose colour is unlike the table's. A
+    stem lying on the table keeps its far end this way, whose readings fall 2-8 mm above the plane. Far-edge
+    readings never join by colour: a flying pixel's colour mixes the object's and the table's."""
+    low = (h > params.mask_min_height) & (h <= params.min_height) & inside
+    if table is None:
+        return low
+    by_colour = (h > params.colour_min_height) & (h <= params.mask_min_height) & inside & ~far_edge
+    by_colour[by_colour] = table.unlike(colors[by_colour])
+    return low | by_colour
 
 
 def grow_into(points: np.ndarray, ids: np.ndarray, low: np.ndarray, eps: float, rounds: int = 30
@@ -346,7 +366,10 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
                    upward_out_of_view(pts, fused.camera_index[ds], at_border, frames, plane.normal))
     inside = in_box(pts, params.workspace_min, params.workspace_max)
     above = (h > params.min_height) & (h < params.max_height) & inside
-    low = (h > params.mask_min_height) & (h <= params.min_height) & inside
+    table = TableColour.fit(cloud.colors[(np.abs(h) <= params.plane_distance) & inside], params.table_colour_sigmas,
+                            params.table_colour_min, params.colour_min_saturation)
+    far = far_edge_points(fused, frames)
+    low = _low_readings(cloud.colors, h, inside, far[ds], table, params)
     skipped: list[str] = []
     removed = np.zeros(len(pts), bool)
     if params.workspace_from_plane:
@@ -444,9 +467,10 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     for frame in frames:
         labels[frame.name] = label_image(camera_cloud(frame), (frame.height, frame.width), plane, instance_points,
                                          instance_ids, eps=max(params.cluster_eps, 1.5 * params.voxel_size),
-                                         min_height=params.mask_min_height)
+                                         min_height=params.mask_min_height, table=table,
+                                         colour_min_height=params.colour_min_height,
+                                         far_edge=far_edge_pixels(frame.depth).reshape(-1))
     instances = []
-    far = far_edge_points(fused, frames)
     for iid in range(1, len(kept) + 1):
         keep = instance_mask(fused, frames, labels, iid)
         p, c, v = masked_cloud(fused, frames, keep)

@@ -106,3 +106,20 @@ def test_laptop_lid_gives_a_hinge_on_the_base_and_its_opening_angle() -> None:
     assert abs(abs(parts.hinge.axis[1]) - 1.0) < 0.05 and abs(parts.hinge.origin[0] - 0.1) < 0.02
     assert 80 < parts.hinge.opening_deg < 100
     assert parts.get("panel_push") is not None
+
+
+def test_a_stem_lying_lower_than_the_skirt_keeps_its_far_end_and_a_skirt_of_noise_goes() -> None:
+    # a flower: a 4 cm head and a 18 cm stem 8 mm thick lying on the table, lower than the 12 mm band the skirt
+    # test looks at; the stem's thin end is its far end, 20 cm from the head's far side
+    head = trimesh.creation.icosphere(subdivisions=3, radius=0.02)
+    head.apply_translation((0.09, 0, 0.02))
+    stem = _box((0.18, 0.008, 0.008), (-0.02, 0, 0.004))
+    parts = object_parts(_union(head, stem).vertices, _union(head, stem).faces, open_top=False)
+    names = _names(parts)
+    assert abs(names["tip_thin"][0] - (-0.11)) < 0.01, names["tip_thin"]
+    # a cup (4 cm radius) with a 2.5 cm rim of table points round its foot: the rim is a skirt, not a part
+    cup = _open_cylinder()
+    rim = trimesh.creation.annulus(r_min=0.038, r_max=0.065, height=0.004, sections=48)
+    rim.apply_translation((0, 0, 0.002))
+    parts = object_parts(_union(cup, rim).vertices, _union(cup, rim).faces, open_top=True)
+    assert float(np.ptp(parts.samples[:, 0])) < 0.11  # the footprint and its 1.2 cm margin

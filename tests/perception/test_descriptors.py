@@ -134,3 +134,21 @@ def test_a_lid_with_a_knob_bar_seen_from_straight_above_is_no_opening():
     seg = segment_scene(frames, GeometricSegmentParams())
     by_y = sorted(seg.instances, key=lambda i: i.shape.center[1])
     assert [i.shape.open_top for i in by_y] == [False, True]
+
+
+def test_a_cups_inside_read_on_the_far_side_of_its_rim_still_shows_its_open_top(segmentation, views, scene):
+    # looking into a cup, the readings inside lie on the far side of the rim's depth edge: they stay out of
+    # the box but not out of the cavity test
+    from omnimanip_cli.perception.segmentation import describe
+
+    frames, labels = views
+    cup = next(i for i in segmentation.instances
+               if scene.objects[gt_label_of(segmentation, labels, i.id) - 1].name == "cup")
+    centre = cup.shape.center
+    radial = np.linalg.norm(cup.points[:, :2] - centre[:2], axis=1)
+    inside = (radial < 0.029) & (cup.points[:, 2] < cup.shape.height - 0.003)  # inner wall and floor
+    assert inside.sum() > 20
+    again = describe(cup.id, cup.points, cup.colors, cup.viewpoints, segmentation.plane, cup.pixels, 0.004,
+                     frames=frames, far_edge=inside)
+    assert again.shape.open_top
+    assert np.allclose(again.shape.extents, cup.shape.extents, atol=0.01)

@@ -165,3 +165,47 @@ def test_a_cluster_too_large_is_split_by_colour_before_it_is_skipped():
     frames, _ = render_views(SyntheticScene(objects=[board, crate]), 200, 150, distance=0.9)
     seg = segment_scene(frames, GeometricSegmentParams(max_extent=0.3, merge_gap=0.0))
     assert sorted(i.color_name for i in seg.instances) == ["blue", "yellow"], seg.skipped
+
+
+def _flower(stem_rgb: tuple[float, float, float]):
+    # a head 4 cm cube and a stem 16 cm long, 8 mm wide and 5 mm tall lying on the table: the stem stands
+    # below min_height (8 mm), as a real stem's far end does within the depth noise
+    from omnimanip_cli.perception.synthetic import SceneObject, box, yaw_pose
+
+    head = SceneObject("head", box(0.04, 0.04, 0.04), yaw_pose(0.62, 0.0, 0.0), (0.95, 0.8, 0.15))
+    stem = SceneObject("stem", box(0.16, 0.008, 0.005), yaw_pose(0.52, 0.0, 0.0), stem_rgb)
+    return render_views(SyntheticScene(objects=[head, stem]), 320, 240)[0]
+
+
+@pytest.mark.parametrize(("stem_rgb", "colour_gate", "joins"), [
+    ((0.15, 0.65, 0.25), True, True),  # a green stem continues the head's instance
+    ((0.15, 0.65, 0.25), False, False),  # by height alone it is the table
+    ((0.55, 0.45, 0.35), True, False),  # a stem of the table's own colour stays the table
+])
+def test_a_thin_part_below_min_height_joins_its_object_by_colour(stem_rgb, colour_gate: bool, joins: bool) -> None:
+    frames = _flower(stem_rgb)
+    params = GeometricSegmentParams() if colour_gate else GeometricSegmentParams(colour_min_height=1.0)
+    seg = segment_scene(frames, params)
+    assert len(seg.instances) == 1, seg.skipped
+    length = float(np.ptp(seg.instances[0].points[:, 0]))
+    assert (length > 0.17) == joins, length
+    # the masks take the stem's pixels in too
+    head_only = segment_scene(frames, GeometricSegmentParams(colour_min_height=1.0)).instances[0].pixels
+    assert (sum(seg.instances[0].pixels.values()) > 1.3 * sum(head_only.values())) == joins
+
+
+def test_low_readings_join_by_colour_only_off_far_edges() -> None:
+    from omnimanip_cli.perception.segmentation import _low_readings
+    from omnimanip_cli.perception.table_colour import TableColour
+
+    table = TableColour(np.array([0.38, 0.34]), 0.02, 0.03)
+    green, beige = [0.22, 0.54, 0.26], [0.67, 0.60, 0.50]
+    colors = np.array([green, green, beige, green, beige, green])
+    h = np.array([0.004, 0.004, 0.004, 0.007, 0.007, 0.001])
+    far = np.array([False, True, False, False, False, False])
+    low = _low_readings(colors, h, np.ones(6, bool), far, table, GeometricSegmentParams())
+    # green at 4 mm joins; on a far edge, table-coloured or under colour_min_height it does not; above
+    # mask_min_height every reading may, as before
+    assert low.tolist() == [True, False, False, True, True, False]
+    assert _low_readings(colors, h, np.ones(6, bool), far, None, GeometricSegmentParams()).tolist() == \
+        [False, False, False, True, True, False]

@@ -1,0 +1,23 @@
+"""The table's colour model: shading keeps a reading table-coloured; another hue is unlike it, grey is not."""
+
+import numpy as np
+
+from omnimanip_cli.perception.table_colour import TableColour, chromaticity
+
+
+def test_a_shaded_table_reading_is_the_table_and_a_green_one_is_not() -> None:
+    rng = np.random.default_rng(0)
+    table = np.clip(np.array([0.67, 0.60, 0.50]) + rng.normal(0.0, 0.01, (500, 3)), 0, 1)
+    model = TableColour.fit(table, sigmas=5.0, min_tolerance=0.02, min_saturation=0.03)
+    assert model is not None
+    shadow = 0.6 * np.array([[0.67, 0.60, 0.50]])  # the table in an object's shadow
+    green, grey = np.array([[0.22, 0.54, 0.26]]), np.array([[0.55, 0.55, 0.58]])
+    assert not model.unlike(shadow)[0]
+    assert model.unlike(green)[0]
+    assert not model.unlike(grey)[0]  # a shadow on the table or a white object's shaded foot may read grey
+    assert model.unlike(table).mean() < 0.01
+
+
+def test_too_few_table_readings_give_no_model_and_black_reads_as_grey() -> None:
+    assert TableColour.fit(np.ones((10, 3)), 5.0, 0.02, 0.03) is None
+    assert np.allclose(chromaticity(np.zeros((1, 3))), [[1 / 3, 1 / 3]])
