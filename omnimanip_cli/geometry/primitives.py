@@ -129,6 +129,20 @@ def _band_centroid(s: np.ndarray, u: np.ndarray, width: float, sign: float) -> t
     return band, tip
 
 
+STICK_END_PERCENTILE = 99.0  # of the observed points along the axis: a stray reading does not lengthen a stick
+STICK_END_MIN_POINTS = 50
+
+
+def _out_to_observed(tip: np.ndarray, observed: np.ndarray | None, axis: np.ndarray, sign: float) -> np.ndarray:
+    """A stick's end pushed out along ``axis`` to where the cameras saw it end, when that lies beyond the mesh's
+    end: a reconstruction may lose a thin stem's far end lying on the table, which the observed points keep."""
+    if observed is None or len(observed) < STICK_END_MIN_POINTS:
+        return tip
+    seen = float(np.percentile(sign * (observed @ axis), STICK_END_PERCENTILE))
+    here = float(sign * (tip @ axis))
+    return tip + (seen - here) * sign * axis if seen > here else tip
+
+
 def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray, observed: np.ndarray | None = None) -> None:
     """The two ends of an elongated object: thin and thick told apart by the cross-section near each end."""
     length = float(np.ptp(s @ axis))
@@ -140,7 +154,7 @@ def _stick(parts: ObjectParts, s: np.ndarray, axis: np.ndarray, observed: np.nda
         # robust spreads (a few stray samples of a noisy reconstruction must not make an end thick)
         spread = [float(np.subtract(*np.percentile(v, [90, 10]))) for v in (band @ other, band[:, 2])]
         height = float(np.percentile(band[:, 2], 95) - s[:, 2].min())  # above the table: a lying stick's head
-        ends.append((sign, band, tip, max(spread), height))
+        ends.append((sign, band, _out_to_observed(tip, observed, axis, sign), max(spread), height))
     (s1, b1, t1, th1, h1), (s2, b2, t2, th2, h2) = ends
     # three cues, most robust first: how high each end stands off the table, how thick its cross-section is,
     # how much surface it has (area sampling); a reconstruction may smear a thin stem sideways, not upwards
@@ -566,11 +580,12 @@ def _panel(parts: ObjectParts, s: np.ndarray) -> None:
 
 SKIRT_HEIGHT = 0.012  # m: a reconstruction may grow a thin skirt of table points round an object's foot
 SKIRT_MARGIN = 0.012  # m beyond the footprint of what stands above it
-# a low piece of at least LYING_PART_MIN_CELLS grid cells that starts within SKIRT_MAX_REACH of the footprint and
-# reaches farther out is a part lying flat when narrow: at most LYING_PART_MAX_WIDTH wide and LYING_PART_ELONGATION
-# times as long as wide (a stem the reconstruction widened, or its end beyond a gap; not a base plate the walls
-# stand on, nor a stray patch of noise)
-SKIRT_MAX_REACH = 0.04  # m
+# a low piece of at least LYING_PART_MIN_CELLS grid cells that starts within LYING_PART_MAX_GAP of the footprint and
+# reaches farther than SKIRT_MAX_REACH out is a part lying flat when narrow: at most LYING_PART_MAX_WIDTH wide and
+# LYING_PART_ELONGATION times as long as wide (a stem the reconstruction widened, or its end beyond a gap; not a
+# base plate the walls stand on, nor a stray patch of noise)
+SKIRT_MAX_REACH = 0.025  # m
+LYING_PART_MAX_GAP = 0.04  # m
 LYING_PART_MAX_WIDTH = 0.07  # m
 LYING_PART_ELONGATION = 1.5
 LYING_PART_MIN_CELLS = 20  # of 3 mm: 1.8 cm^2
@@ -599,14 +614,15 @@ def _without_skirt(s: np.ndarray) -> np.ndarray:
     outside = np.zeros_like(occ)
     outside[rows, cols] = 1
     outside &= 1 - footprint
-    # pieces of the band outside the footprint (joined across a sample gap or two), and how far each reaches
-    count, pieces = cv2.connectedComponents(cv2.dilate(outside, np.ones((3, 3), np.uint8)), connectivity=8)
+    # pieces of the band outside the footprint (joined across gaps of up to 1.2 cm: a stem seen in stretches), and
+    # how far each reaches
+    count, pieces = cv2.connectedComponents(cv2.dilate(outside, _disk(2)), connectivity=8)
     reach = cv2.distanceTransform((1 - footprint).astype(np.uint8), cv2.DIST_L2, 5) * px
     lying = np.zeros(count, bool)
     for k in range(1, count):
         rows_k, cols_k = np.nonzero((pieces == k) & (outside > 0))
         out_k = reach[rows_k, cols_k]
-        if len(rows_k) < LYING_PART_MIN_CELLS or out_k.max() <= SKIRT_MAX_REACH or out_k.min() > SKIRT_MAX_REACH:
+        if len(rows_k) < LYING_PART_MIN_CELLS or out_k.max() <= SKIRT_MAX_REACH or out_k.min() > LYING_PART_MAX_GAP:
             continue
         (_, _), (w, h), _ = cv2.minAreaRect(np.column_stack([cols_k, rows_k]).astype(np.float32))
         short, long = (min(w, h) + 1) * px, (max(w, h) + 1) * px

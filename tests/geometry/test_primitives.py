@@ -123,3 +123,18 @@ def test_a_stem_lying_lower_than_the_skirt_keeps_its_far_end_and_a_skirt_of_nois
     rim.apply_translation((0, 0, 0.002))
     parts = object_parts(_union(cup, rim).vertices, _union(cup, rim).faces, open_top=True)
     assert float(np.ptp(parts.samples[:, 0])) < 0.11  # the footprint and its 1.2 cm margin
+
+
+def test_a_stem_end_the_mesh_lost_is_taken_from_the_observed_points() -> None:
+    # the reconstruction kept 12 cm of an 18 cm stem; the cameras saw all of it
+    head = trimesh.creation.icosphere(subdivisions=3, radius=0.02)
+    head.apply_translation((0.09, 0, 0.02))
+    stem = _box((0.12, 0.008, 0.008), (0.01, 0, 0.004))
+    mesh = _union(head, stem)
+    rng = np.random.default_rng(0)
+    seen_stem = np.column_stack([rng.uniform(-0.11, 0.07, 300), rng.uniform(-0.004, 0.004, 300), np.full(300, 0.008)])
+    seen_head = head.sample(200, seed=1)
+    parts = object_parts(mesh.vertices, mesh.faces, open_top=False, observed=np.concatenate([seen_stem, seen_head]))
+    assert abs(_names(parts)["tip_thin"][0] - (-0.11)) < 0.01
+    parts = object_parts(mesh.vertices, mesh.faces, open_top=False)
+    assert abs(_names(parts)["tip_thin"][0] - (-0.05)) < 0.01
