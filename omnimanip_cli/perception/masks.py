@@ -32,12 +32,9 @@ def label_image(cloud: CameraCloud, shape: tuple[int, int], plane: Plane, instan
         return labels.reshape(shape)
     h = plane.height(cloud.points)
     above = h > min_height
-    if table is not None and colour_min_height is not None and colour_min_height < min_height:
-        low = (h > colour_min_height) & ~above
-        if far_edge is not None:
-            low &= ~far_edge[cloud.pixels]
-        low[low] = table.unlike(cloud.colors[low])
-        above |= low
+    if table is not None and colour_min_height is not None:
+        excluded = far_edge[cloud.pixels] if far_edge is not None else np.zeros(len(h), bool)
+        above |= table.joins(cloud.colors, h, colour_min_height, min_height, excluded)
     dist, nearest = cKDTree(instance_points).query(cloud.points[above], distance_upper_bound=eps)
     hit = np.isfinite(dist)
     pix = cloud.pixels[above][hit]

@@ -71,12 +71,13 @@ def masked_cloud(fused: FusedCloud, frames: Sequence[CameraFrame], keep: np.ndar
     return fused.points[keep], fused.colors[keep], eyes[fused.camera_index[keep]]
 
 
-def far_edge_points(fused: FusedCloud, frames: Sequence[CameraFrame]) -> np.ndarray:
-    """Mask of the fused points read on the far side of a depth edge (:func:`far_edge_pixels`)."""
+def far_edge_points(fused: FusedCloud, far_images: Sequence[np.ndarray]) -> np.ndarray:
+    """Mask of the fused points read on the far side of a depth edge, from each camera's flat
+    :func:`far_edge_pixels` image (in the fused cloud's camera order)."""
     out = np.zeros(len(fused), bool)
-    for ci, frame in enumerate(frames):
+    for ci, far in enumerate(far_images):
         in_cam = fused.camera_index == ci
-        out[in_cam] = far_edge_pixels(frame.depth).reshape(-1)[fused.pixels[in_cam]]
+        out[in_cam] = far[fused.pixels[in_cam]]
     return out
 
 
@@ -114,9 +115,7 @@ def _low_readings(colors: np.ndarray, h: np.ndarray, inside: np.ndarray, far_edg
     low = (h > params.mask_min_height) & (h <= params.min_height) & inside
     if table is None:
         return low
-    by_colour = (h > params.colour_min_height) & (h <= params.mask_min_height) & inside & ~far_edge
-    by_colour[by_colour] = table.unlike(colors[by_colour])
-    return low | by_colour
+    return low | table.joins(colors, h, params.colour_min_height, params.mask_min_height, ~inside | far_edge)
 
 
 def grow_into(points: np.ndarray, ids: np.ndarray, low: np.ndarray, eps: float, rounds: int = 30
@@ -368,7 +367,8 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     above = (h > params.min_height) & (h < params.max_height) & inside
     table = TableColour.fit(cloud.colors[(np.abs(h) <= params.plane_distance) & inside], params.table_colour_sigmas,
                             params.table_colour_min, params.colour_min_saturation)
-    far = far_edge_points(fused, frames)
+    far_images = [far_edge_pixels(f.depth).reshape(-1) for f in frames]
+    far = far_edge_points(fused, far_images)
     low = _low_readings(cloud.colors, h, inside, far[ds], table, params)
     skipped: list[str] = []
     removed = np.zeros(len(pts), bool)
@@ -464,12 +464,11 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     instance_ids = np.concatenate([np.full(len(m), i + 1, np.int32) for i, m in enumerate(kept)])
     instance_points, instance_ids = grow_into(instance_points, instance_ids, pts[low], params.cluster_eps)
     labels: dict[str, np.ndarray] = {}
-    for frame in frames:
+    for frame, far_image in zip(frames, far_images, strict=True):
         labels[frame.name] = label_image(camera_cloud(frame), (frame.height, frame.width), plane, instance_points,
                                          instance_ids, eps=max(params.cluster_eps, 1.5 * params.voxel_size),
                                          min_height=params.mask_min_height, table=table,
-                                         colour_min_height=params.colour_min_height,
-                                         far_edge=far_edge_pixels(frame.depth).reshape(-1))
+                                         colour_min_height=params.colour_min_height, far_edge=far_image)
     instances = []
     for iid in range(1, len(kept) + 1):
         keep = instance_mask(fused, frames, labels, iid)

@@ -53,3 +53,11 @@ class TableColour:
         chroma = chromaticity(colors)
         coloured = np.linalg.norm(chroma - 1.0 / 3.0, axis=1) > self.min_saturation
         return coloured & (np.linalg.norm(chroma - self.median, axis=1) > self.tolerance)
+
+    def joins(self, colors: np.ndarray, h: np.ndarray, low: float, high: float, excluded: np.ndarray) -> np.ndarray:
+        """(N,) bool: the readings between ``low`` (exclusive) and ``high`` above the plane, not ``excluded``
+        (far edges: a flying pixel's colour is a mix), whose colour is unlike the table's: those that join an
+        object by colour where the depth cannot tell it from the table."""
+        sel = (h > low) & (h <= high) & ~np.asarray(excluded, bool)
+        sel[sel] = self.unlike(colors[sel])
+        return sel

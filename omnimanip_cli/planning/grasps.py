@@ -409,18 +409,14 @@ def _clear_opened(scene: PlanningScene, obj: SceneObject, T: np.ndarray, width: 
     for a grasp measured on the observed points ``observed_extra_opening`` more where the hand still clears: a
     bar seen from one side measures narrower than it is, its centre off towards the camera, and a pad opened
     only by the clearance would come down on its unseen side. Returns the poses, clearances and openings."""
-    openings = np.minimum(MAX_OPENING, width + 2 * params.finger_clearance)
+    plain = np.minimum(MAX_OPENING, width + 2 * params.finger_clearance)
     wide = observed & (params.observed_extra_opening > 0)
-    if not wide.any():
-        return (*_clear(scene, obj, T, openings, params, observed), openings)
-    wider = np.minimum(MAX_OPENING, openings + 2 * params.observed_extra_opening)
-    T_out, clear = _clear(scene, obj, T, np.where(wide, wider, openings), params, observed)
-    openings = np.where(wide, wider, openings)
+    openings = np.where(wide, np.minimum(MAX_OPENING, plain + 2 * params.observed_extra_opening), plain)
+    T_out, clear = _clear(scene, obj, T, openings, params, observed)
     retry = np.flatnonzero(wide & ~np.isfinite(clear))
     if len(retry):
-        narrow = np.minimum(MAX_OPENING, width[retry] + 2 * params.finger_clearance)
-        T_out[retry], clear[retry] = _clear(scene, obj, T[retry], narrow, params, observed[retry])
-        openings[retry] = narrow
+        T_out[retry], clear[retry] = _clear(scene, obj, T[retry], plain[retry], params, observed[retry])
+        openings[retry] = plain[retry]
     return T_out, clear, openings
 
 
