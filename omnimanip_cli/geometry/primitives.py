@@ -402,8 +402,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         grip = outer.mean(axis=0)
         if not boxy:
             # a vessel's handle is seen mostly from above (its upper spoke): grasp its outer bar a little above halfway
-            bar = pts[t >= t.max() - 0.012]
-            grip[2] = float(bar[:, 2].min() + 0.6 * np.ptp(bar[:, 2]))
+            grip[2] = _handle_grip_height(pts, t)
         grips.append(grip)
         reach_of.append(reach)
         tips.append(tip_high)
@@ -421,12 +420,14 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
                                         frozenset({"handle", "protrusion", "loop" if loop else "bar"}), u))
             reaches[len(found) - 1] = reach
     # two parts on opposite sides of a body (a teapot): the one whose outer end sits higher is the spout (its
-    # mouth is high up), the other the handle
-    if len(found) == 2 and not boxy:  # vessels are round; two parts on a box's sides are handles or doors
-        (zi, wi, li), (zj, wj, lj) = found_parts
-        ni, nj = found[0].normal, found[1].normal
-        if ni is not None and nj is not None and float(ni @ nj) < -0.5 and abs(zi - zj) >= 0.005:
-            spout, handle_i = (0, 1) if zi > zj else (1, 0)
+    # mouth is high up), the other the handle. With more parts found (a bulge of the reconstruction beside the
+    # spout, pour_tea 10087), the opposite pair reaching furthest out is read so
+    pair = _opposite_pair(found, reach_of) if not boxy else None  # vessels are round; a box's parts are handles
+    if pair is not None:
+        i, j = pair
+        zi, zj = found_parts[i][0], found_parts[j][0]
+        if abs(zi - zj) >= 0.005:
+            spout, handle_i = (i, j) if zi > zj else (j, i)
             # (no loop test here: a square spout seen from the side encloses its bore)
             if spout >= 0:
                 for k, kind in ((spout, "spout"), (handle_i, "handle")):
@@ -581,22 +582,49 @@ def _panel(parts: ObjectParts, s: np.ndarray) -> None:
 SKIRT_HEIGHT = 0.012  # m: a reconstruction may grow a thin skirt of table points round an object's foot
 SKIRT_MARGIN = 0.012  # m beyond the footprint of what stands above it
 # a low piece of at least LYING_PART_MIN_CELLS grid cells that starts within LYING_PART_MAX_GAP of the footprint and
-# reaches farther than SKIRT_MAX_REACH out is a part lying flat when narrow: at most LYING_PART_MAX_WIDTH wide and
+# reaches farther than LYING_PART_MIN_REACH out is a part lying flat when narrow: at most LYING_PART_MAX_WIDTH wide and
 # LYING_PART_ELONGATION times as long as wide (a stem the reconstruction widened, or its end beyond a gap; not a
-# base plate the walls stand on, nor a stray patch of noise)
-SKIRT_MAX_REACH = 0.025  # m
+# base plate the walls stand on, nor a stray patch of noise), and when it leaves the footprint outwards: its reach
+# out spans at least LYING_PART_RADIAL of its length (a strip of noise along the foot runs round it instead: under a
+# teapot's handle, pour_tea 10083, the strip pulled the handle down to the table)
+LYING_PART_MIN_REACH = 0.035  # m: a handle's smear reached 2.6 cm (pour_tea 10083), a stem's end 3.9 cm or more
 LYING_PART_MAX_GAP = 0.04  # m
 LYING_PART_MAX_WIDTH = 0.07  # m
 LYING_PART_ELONGATION = 1.5
 LYING_PART_MIN_CELLS = 20  # of 3 mm: 1.8 cm^2
+LYING_PART_RADIAL = 0.6
+
+
+def _handle_grip_height(part: np.ndarray, outward: np.ndarray) -> float:
+    """Where to grasp a vessel's handle: a little above halfway up its outer bar (the outer 12 mm of ``part``
+    along ``outward``, the samples' distances out), and no higher than the middle of the part's height: where the
+    reconstruction kept only the top of the outer bar, the bar alone put the grasp on the upper spoke (pour_tea
+    10088: 2.9 cm high; the pot turned in the hand)."""
+    bar = part[outward >= outward.max() - 0.012]
+    lo_z, hi_z = np.percentile(part[:, 2], [5, 95])
+    return min(float(bar[:, 2].min() + 0.6 * np.ptp(bar[:, 2])), float(0.5 * (lo_z + hi_z)))
+
+
+def _opposite_pair(found: list[PointCandidate], reach_of: list[float]) -> tuple[int, int] | None:
+    """The two parts on opposite sides of the body (outward directions more than 120 degrees apart) that reach
+    furthest out together, or None."""
+    best, pair = -1.0, None
+    for i in range(len(found)):
+        for j in range(i + 1, len(found)):
+            ni, nj = found[i].normal, found[j].normal
+            if ni is None or nj is None or float(ni @ nj) >= -0.5:
+                continue
+            if reach_of[i] + reach_of[j] > best:
+                best, pair = reach_of[i] + reach_of[j], (i, j)
+    return pair
 
 
 def _without_skirt(s: np.ndarray) -> np.ndarray:
     """Drop samples of a thin band at the foot that reach out beyond the footprint of the object above it
     (depth noise at the table joins a rim of table points to the mask); a flat object keeps its samples, and
-    so does a narrow low piece near the footprint reaching more than SKIRT_MAX_REACH out of it: a part
-    lying flat on the table (a flower's stem, whose far end stands lower than the skirt's height), not a rim of
-    noise nor a base plate (a cabinet's, round which only the walls stand above the band)."""
+    so does a narrow low piece near the footprint reaching more than LYING_PART_MIN_REACH out of it, away from
+    it: a part lying flat on the table (a flower's stem, whose far end stands lower than the skirt's height), not a
+    rim of noise nor a base plate (a cabinet's, round which only the walls stand above the band)."""
     z = s[:, 2] - s[:, 2].min()
     if np.ptp(z) < 3 * SKIRT_HEIGHT:
         return s
@@ -622,11 +650,13 @@ def _without_skirt(s: np.ndarray) -> np.ndarray:
     for k in range(1, count):
         rows_k, cols_k = np.nonzero((pieces == k) & (outside > 0))
         out_k = reach[rows_k, cols_k]
-        if len(rows_k) < LYING_PART_MIN_CELLS or out_k.max() <= SKIRT_MAX_REACH or out_k.min() > LYING_PART_MAX_GAP:
+        if len(rows_k) < LYING_PART_MIN_CELLS or out_k.max() <= LYING_PART_MIN_REACH \
+                or out_k.min() > LYING_PART_MAX_GAP:
             continue
         (_, _), (w, h), _ = cv2.minAreaRect(np.column_stack([cols_k, rows_k]).astype(np.float32))
         short, long = (min(w, h) + 1) * px, (max(w, h) + 1) * px
-        lying[k] = short <= min(LYING_PART_MAX_WIDTH, long / LYING_PART_ELONGATION)
+        radial = float(out_k.max() - out_k.min()) >= LYING_PART_RADIAL * long
+        lying[k] = short <= min(LYING_PART_MAX_WIDTH, long / LYING_PART_ELONGATION) and radial
         if DEBUG:
             print(f"  low piece: {len(rows_k)} cells, {out_k.min():.3f} to {out_k.max():.3f} out, "
                   f"{short:.3f} x {long:.3f}: {'lying' if lying[k] else 'skirt'}")

@@ -73,6 +73,9 @@ class GeometricSegmentParams(_Section):
                                            "was seen through by a camera (its lower part hidden by its top)")
     attach_distance: float = Field(0.05, ge=0, description="a floating cluster this close to an object joins it "
                                    "(an open drawer seen apart from its cabinet), m")
+    attach_beside: float = Field(0.03, ge=0, description="a floating cluster this close to the side of an object "
+                                 "within its height and no larger than it joins it even where a camera saw "
+                                 "through the gap (a drawer's handle standing off its front, an open drawer), m")
     drop_cut_by_border: bool = Field(False, description="skip clusters cut by the image border in every camera "
                                      "that sees them; False keeps them, flagged as partly out of view (the "
                                      "workspace box already keeps the robot base out)")

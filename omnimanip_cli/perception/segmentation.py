@@ -223,6 +223,15 @@ def nearest_cluster(points: np.ndarray, clusters: list[np.ndarray], within: floa
     return best
 
 
+def attached_beside(part: np.ndarray, host: np.ndarray, tolerance: float = 0.01) -> bool:
+    """Whether a floating ``part`` near ``host`` is a piece on its side: within the host's height (not above its top:
+    a lid held over a box stays apart) and no larger than it. A handle stands off a front, an open drawer slides out
+    of its cabinet, with gaps cameras see through; nothing else holds them up there."""
+    lo, hi = float(host[:, 2].min()), float(host[:, 2].max())
+    within = float(part[:, 2].min()) >= lo - tolerance and float(part[:, 2].max()) <= hi + tolerance
+    return within and _extent(part) <= _extent(host)
+
+
 def _touches_border(pixels: np.ndarray, size: tuple[int, int], margin: int = 2) -> bool:
     h, w = size
     v, u = np.divmod(pixels, w)
@@ -427,6 +436,10 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         if host is not None and gap_hidden(pts[part], cKDTree(pts[kept[host]]), pts[kept[host]], seen_free,
                                            max_gap=params.attach_distance):
             kept[host] = np.concatenate([kept[host], part])
+            continue
+        beside = nearest_cluster(pts[part], [pts[k] for k in kept], params.attach_beside)
+        if beside is not None and attached_beside(pts[part], pts[kept[beside]]):
+            kept[beside] = np.concatenate([kept[beside], part])
             continue
         args = (pts[part], h[part], cloud.camera_index[part], cloud.pixels[part], sizes)
         free = column_seen_free(pts[part], plane, frames, low=float(h[part].min()), min_height=params.min_height)

@@ -4,9 +4,10 @@ knob, a hammer, a pen, a laptop."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import trimesh
 
-from omnimanip_cli.geometry.primitives import object_parts
+from omnimanip_cli.geometry.primitives import _handle_grip_height, object_parts
 
 
 def _union(*meshes: trimesh.Trimesh) -> trimesh.Trimesh:
@@ -138,3 +139,49 @@ def test_a_stem_end_the_mesh_lost_is_taken_from_the_observed_points() -> None:
     assert abs(_names(parts)["tip_thin"][0] - (-0.11)) < 0.01
     parts = object_parts(mesh.vertices, mesh.faces, open_top=False)
     assert abs(_names(parts)["tip_thin"][0] - (-0.05)) < 0.01
+
+
+@pytest.mark.parametrize("smear", ["strip_round_the_foot", "short_smear_behind"])
+def test_a_low_smear_beyond_a_handle_is_skirt_not_a_lying_part(smear: str) -> None:
+    # a mug's handle 1.5 to 8 cm above the table; beyond it a reconstruction grew low table points: a strip running
+    # round the foot (10 cm along, 5 cm out) or a short smear reaching 3 cm out. Kept as a part lying flat, either
+    # joins the handle and pulls its point down to the table (pour_tea 10083)
+    mug = _union(_open_cylinder(), _box((0.01, 0.012, 0.06), (0.065, 0, 0.045)),
+                 _box((0.03, 0.012, 0.01), (0.05, 0, 0.07)), _box((0.03, 0.012, 0.01), (0.05, 0, 0.02)))
+    if smear == "strip_round_the_foot":
+        low = _box((0.03, 0.10, 0.004), (0.097, 0, 0.002))
+    else:
+        low = _box((0.03, 0.012, 0.004), (0.097, 0, 0.002))
+    mesh = _union(mug, low)
+    names = _names(object_parts(mesh.vertices, mesh.faces, open_top=True))
+    assert "handle" in names and names["handle"][2] > 0.025, names
+
+
+@pytest.mark.parametrize("third_part", [False, True])
+def test_a_teapots_spout_and_handle_are_told_apart_with_a_third_part_beside_them(third_part: bool) -> None:
+    # a body with a handle loop on -x and a spout that does not rise on +x (its mouth higher than the handle's
+    # outer bar); a bulge of the reconstruction on +y must not turn the spout into a handle (pour_tea 10087)
+    body = trimesh.creation.cylinder(radius=0.05, height=0.1, sections=48)
+    body.apply_translation((0, 0, 0.05))
+    handle = [_box((0.01, 0.012, 0.06), (-0.085, 0, 0.05)), _box((0.04, 0.012, 0.01), (-0.065, 0, 0.08)),
+              _box((0.04, 0.012, 0.01), (-0.065, 0, 0.025))]
+    spout = _box((0.05, 0.02, 0.02), (0.07, 0, 0.08))
+    bulge = [_box((0.03, 0.03, 0.04), (0.0, 0.06, 0.05))] if third_part else []
+    mesh = _union(body, *handle, spout, *bulge)
+    names = _names(object_parts(mesh.vertices, mesh.faces, open_top=False))
+    assert names["handle"][0] < -0.07, names
+    assert names["spout_tip"][0] > 0.08, names
+
+
+
+def test_a_handle_whose_outer_bar_lost_its_lower_half_is_grasped_no_higher_than_its_middle() -> None:
+    # samples of a handle 1.5 to 8.5 cm high, 3 cm out: both spokes, the outer bar kept only from 5.5 cm up
+    rng = np.random.default_rng(0)
+    upper = np.column_stack([rng.uniform(0.0, 0.03, 200), np.zeros(200), rng.uniform(0.08, 0.085, 200)])
+    lower = np.column_stack([rng.uniform(0.0, 0.015, 200), np.zeros(200), rng.uniform(0.015, 0.02, 200)])
+    bar = np.column_stack([rng.uniform(0.026, 0.03, 100), np.zeros(100), rng.uniform(0.055, 0.085, 100)])
+    part = np.concatenate([upper, lower, bar])
+    assert _handle_grip_height(part, part[:, 0]) < 0.06
+    whole_bar = np.column_stack([rng.uniform(0.026, 0.03, 200), np.zeros(200), rng.uniform(0.015, 0.085, 200)])
+    part = np.concatenate([upper, lower, whole_bar])
+    assert abs(_handle_grip_height(part, part[:, 0]) - 0.05) < 0.01  # about halfway: the bar's rule

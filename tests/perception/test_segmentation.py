@@ -3,7 +3,7 @@ import pytest
 
 from omnimanip_cli.perception.config import GeometricSegmentParams
 from omnimanip_cli.perception.errors import NothingOnPlaneError
-from omnimanip_cli.perception.segmentation import segment_scene
+from omnimanip_cli.perception.segmentation import attached_beside, segment_scene
 from omnimanip_cli.perception.synthetic import SyntheticScene, render_views
 
 
@@ -209,3 +209,19 @@ def test_low_readings_join_by_colour_only_off_far_edges() -> None:
     assert low.tolist() == [True, False, False, True, True, False]
     assert _low_readings(colors, h, np.ones(6, bool), far, None, GeometricSegmentParams()).tolist() == \
         [False, False, False, True, True, False]
+
+
+def _box_points(lo: tuple[float, float, float], hi: tuple[float, float, float], n: int = 400) -> np.ndarray:
+    return np.random.default_rng(0).uniform(lo, hi, (n, 3))
+
+
+def test_a_floating_piece_beside_an_object_within_its_height_is_attached_to_it() -> None:
+    cabinet = _box_points((0.0, -0.15, 0.0), (0.3, 0.15, 0.22))
+    handle = _box_points((-0.045, -0.06, 0.185), (-0.025, 0.06, 0.205))  # 2.5 cm off the front, gap seen through
+    open_drawer = _box_points((-0.28, -0.13, 0.11), (-0.02, 0.13, 0.22))
+    lid_above = _box_points((0.05, -0.05, 0.24), (0.15, 0.05, 0.26))  # over the top: held, apart
+    big = _box_points((-0.6, -0.3, 0.05), (-0.03, 0.3, 0.2))  # larger than the object beside it
+    assert attached_beside(handle, cabinet)
+    assert attached_beside(open_drawer, cabinet)
+    assert not attached_beside(lid_above, cabinet)
+    assert not attached_beside(big, cabinet)
