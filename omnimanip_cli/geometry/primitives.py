@@ -607,7 +607,10 @@ def _handle_grip_height(part: np.ndarray, outward: np.ndarray) -> float:
 
 def _opposite_pair(found: list[PointCandidate], reach_of: list[float]) -> tuple[int, int] | None:
     """The two parts on opposite sides of the body (outward directions more than 120 degrees apart) that reach
-    furthest out together, or None."""
+    furthest out together, or None; with a third part only when it reaches less far than either (more parts: a
+    cabinet with its drawer out, pour_tea's rule does not apply)."""
+    if len(found) > 3:
+        return None
     best, pair = -1.0, None
     for i in range(len(found)):
         for j in range(i + 1, len(found)):
@@ -616,6 +619,10 @@ def _opposite_pair(found: list[PointCandidate], reach_of: list[float]) -> tuple[
                 continue
             if reach_of[i] + reach_of[j] > best:
                 best, pair = reach_of[i] + reach_of[j], (i, j)
+    if pair is not None and len(found) == 3:
+        third = ({0, 1, 2} - set(pair)).pop()
+        if reach_of[third] >= min(reach_of[pair[0]], reach_of[pair[1]]):
+            return None
     return pair
 
 
