@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from omnimanip_cli.geometry.primitives import _handle_grip_height, object_parts
+from omnimanip_cli.geometry.primitives import PointCandidate, _handle_grip_height, _opposite_pair, object_parts
 
 
 def _union(*meshes: trimesh.Trimesh) -> trimesh.Trimesh:
@@ -185,3 +185,16 @@ def test_a_handle_whose_outer_bar_lost_its_lower_half_is_grasped_no_higher_than_
     whole_bar = np.column_stack([rng.uniform(0.026, 0.03, 200), np.zeros(200), rng.uniform(0.015, 0.085, 200)])
     part = np.concatenate([upper, lower, whole_bar])
     assert abs(_handle_grip_height(part, part[:, 0]) - 0.05) < 0.01  # about halfway: the bar's rule
+
+
+def test_the_opposite_pair_is_read_with_at_most_one_smaller_part_beside_it() -> None:
+    def part(azimuth_deg: float) -> PointCandidate:
+        a = np.radians(azimuth_deg)
+        return PointCandidate("handle", "handle", np.zeros(3), "", normal=np.array([np.cos(a), np.sin(a), 0.0]))
+
+    assert _opposite_pair([part(0), part(180)], [0.04, 0.04]) == (0, 1)
+    assert _opposite_pair([part(0), part(90), part(180)], [0.05, 0.02, 0.04]) == (0, 2)
+    assert _opposite_pair([part(0), part(90), part(180)], [0.05, 0.06, 0.04]) is None  # the third reaches further
+    assert _opposite_pair([part(0), part(60)], [0.04, 0.04]) is None  # not opposite
+    # a cabinet with its drawer out: many parts, no teapot
+    assert _opposite_pair([part(0), part(90), part(180), part(270)], [0.3, 0.03, 0.07, 0.02]) is None
