@@ -48,7 +48,7 @@ from omnimanip_cli.geometry.transforms import (
     rotation_angle,
     slerp,
 )
-from omnimanip_cli.perception.tracking import PoseTracker, object_model
+from omnimanip_cli.perception.tracking import PoseTracker, TrackResult, object_model
 
 ReplanFn = Callable[[Observation, int], ExecutionPlan]  # (fresh observation, attempt 1..) -> a new plan
 TruthFn = Callable[[], dict[str, np.ndarray]]  # simulation only: label -> true T_world_object
@@ -443,7 +443,7 @@ class Executor:
         for name, r in results.items():
             seen[name] = r.seen
             if name == self._held:
-                self._update_in_hand(r.pose if r.seen else None, T_tcp)
+                self._update_in_hand(r.pose if r.seen and self._explains_better(r) else None, T_tcp)
             elif r.seen:
                 self._estimate[name] = self._filtered(self._estimate[name], r.pose)
                 self._well_seen[name] = r.visible is None or r.visible >= self.config.retarget_visibility
@@ -465,6 +465,10 @@ class Executor:
         if self._moved(measured, previous):
             return measured.copy()
         return interpolate(previous, measured, self.config.tracking.smoothing)
+
+    def _explains_better(self, r: TrackResult) -> bool:
+        """Whether a held object's tracked pose fits the points clearly better than the prediction (a slip)."""
+        return r.prior_fitness is None or r.fitness >= r.prior_fitness + self.config.in_hand_min_gain
 
     def _update_in_hand(self, measured: np.ndarray | None, T_tcp: np.ndarray) -> None:
         """The held object's pose in the hand from a tracked pose, unless it is implausible: a grasp does not

@@ -20,7 +20,9 @@ walls say nothing of its height once the hand hides its rim). A held object is t
 A resting object whose fit has fewer than ``min_visible`` times the inliers of its first fit is mostly
 hidden (by the arm reaching over it): it is reported unseen rather than slid along what is left of it.
 A body of revolution (symmetry ``rotational``) keeps its predicted rotation about its own axis: ICP
-cannot observe it, and a drifting yaw would turn every target defined relative to the object.
+cannot observe it, and a drifting yaw would turn every target defined relative to the object. A held
+object's result also carries the prediction's fitness on the same points, so the caller can tell a slip
+(the prediction no longer fits) from ICP sliding along a thin or round part (both fit alike).
 
 Poses map canonical coordinates to the world (``T_world_object``), as poses.json does. A reconstructed
 mesh does not fit the data it came from exactly (its completed back, its smoothing): the first fit of
@@ -94,6 +96,7 @@ class TrackResult:
     rmse: float
     recovered: bool = False
     visible: float | None = None  # inliers against the first fit's (1: as well seen as then), when anchored
+    prior_fitness: float | None = None  # a held object's: the prediction's fitness on the same points
 
 
 def observed_cloud(frames: list[CameraFrame], max_width: int) -> np.ndarray:
@@ -368,4 +371,15 @@ class PoseTracker:
             return TrackResult(name, prior.copy(), False, used, fitness, rmse, visible=visible)
         if self.models[name].symmetry == "rotational":
             T = _keep_axis_rotation(T, prior)
-        return TrackResult(name, T, True, used, fitness, rmse, recovered, visible)
+        prior_fitness = None if planar else self._fitness(name, points, prior, priors)
+        return TrackResult(name, T, True, used, fitness, rmse, recovered, visible, prior_fitness)
+
+    def _fitness(self, name: str, points: np.ndarray, T: np.ndarray, priors: dict[str, np.ndarray]) -> float:
+        """Share of the points cropped around pose ``T`` within the finest correspondence distance of the model
+        there: how well ``T`` explains what is seen."""
+        own = self._own_points(name, points, T, priors, self.config.crop_margin)
+        if len(own) == 0:
+            return 0.0
+        source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(own))
+        result = _REG.evaluate_registration(source, self._targets[name], self.config.correspondence[-1], invert(T))
+        return float(result.fitness)

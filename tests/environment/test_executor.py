@@ -165,3 +165,16 @@ def test_a_position_only_retarget_keeps_the_held_point_where_planned() -> None:
     assert np.allclose(origin_only[:3, 3], turned[:3, 3])
     assert np.linalg.norm(apply(origin_only, spout) - apply(turned, spout)) > 0.02
     assert np.allclose(retargeted(turned, planned, rotation=True), turned)
+
+
+def test_a_held_pose_that_fits_no_better_than_the_prediction_is_no_slip() -> None:
+    from omnimanip_cli.perception.tracking import TrackResult
+
+    executor = Executor(FakeEnvironment(), pick_and_place_plan(), config(in_hand_min_gain=0.15))
+    moved = pose(np.eye(3), (0.5, 0.02, 0.1))
+    alike = TrackResult("block", moved, True, 200, fitness=0.82, rmse=0.002, prior_fitness=0.78)
+    slipped = TrackResult("block", moved, True, 200, fitness=0.80, rmse=0.002, prior_fitness=0.30)
+    resting = TrackResult("block", moved, True, 200, fitness=0.80, rmse=0.002)  # no prediction's fit: planar
+    assert not executor._explains_better(alike)
+    assert executor._explains_better(slipped)
+    assert executor._explains_better(resting)

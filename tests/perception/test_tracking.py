@@ -141,3 +141,18 @@ def test_a_held_object_is_tracked_in_6d_a_resting_one_on_the_plane() -> None:
             assert dt < 5.0 and dr < 3.0, (dt, dr)
         else:  # on the plane: the height and tilt stay as predicted
             assert abs(r.pose[2, 3] - 0.03) < 1e-9 and np.allclose(r.pose[:3, 2], [0, 0, 1], atol=1e-9)
+
+
+def test_a_held_objects_result_says_how_well_the_prediction_fits() -> None:
+    # held and seen where predicted: the prediction fits as well as the fit; slipped 1.5 cm in the hand: it does not
+    mesh = block()
+    T0 = pose(np.eye(3), [0.5, 0.0, 0.05])
+    slipped = pose(np.eye(3), [0.5, 0.015, 0.05])
+    for T_true, slip in ((T0, False), (slipped, True)):
+        tracker = PoseTracker({"b": object_model("b", mesh.vertices, mesh.faces)}, {"b": T0}, TrackingConfig(),
+                              plane=PLANE)
+        tracker.update(render("track", [(mesh, T0)], EYES), held={"b"})
+        r = tracker.update(render("track", [(mesh, T_true)], EYES), predicted={"b": T0}, held={"b"})["b"]
+        assert r.seen and r.prior_fitness is not None
+        gain = r.fitness - r.prior_fitness
+        assert (gain > 0.3) if slip else (abs(gain) < 0.05), (slip, r.fitness, r.prior_fitness)
