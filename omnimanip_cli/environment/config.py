@@ -106,11 +106,12 @@ class ExecuteConfig(_Section):
     in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked farther than this from its "
                                      "grasp is a tracking error, not a slip (a slip that far drops it), m")
     in_hand_max_turn_deg: float = Field(30.0, gt=0, description="the same for rotation, degrees")
-    in_hand_min_gain: float = Field(0.15, ge=0, le=1, description="a held object's tracked pose replaces the one "
-                                    "in the hand only when it fits this much better (share of points within the "
-                                    "finest correspondence distance) than the prediction: where both fit alike, ICP "
-                                    "slid along a thin stem or round pot while the hand turned it, no slip "
-                                    "(insert_flower 10090, pour_tea 10087)")
+    in_hand_min_gain: float | None = Field(None, ge=0, le=1, description="when set, a held object's tracked pose "
+                                           "replaces the one in the hand only when it fits this much better (share "
+                                           "of points within the finest correspondence distance) than the "
+                                           "prediction; null: off. 0.15 kept a stem's in-hand pose from drifting "
+                                           "while the hand turned it (insert_flower 10090, 10097 replayed) but "
+                                           "left a pot's real swing uncorrected (pour_tea 10107); off by default")
     frame_interval: float = Field(0.5, gt=0, description="camera images are kept in log.npz this often (s)")
     tracking: TrackingConfig = TrackingConfig()
     sim: SimExecuteConfig = SimExecuteConfig()

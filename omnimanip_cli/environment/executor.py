@@ -467,8 +467,10 @@ class Executor:
         return interpolate(previous, measured, self.config.tracking.smoothing)
 
     def _explains_better(self, r: TrackResult) -> bool:
-        """Whether a held object's tracked pose fits the points clearly better than the prediction (a slip)."""
-        return r.prior_fitness is None or r.fitness >= r.prior_fitness + self.config.in_hand_min_gain
+        """Whether a held object's tracked pose fits the points clearly better than the prediction (a slip), when
+        ``in_hand_min_gain`` asks for it."""
+        gain = self.config.in_hand_min_gain
+        return gain is None or r.prior_fitness is None or r.fitness >= r.prior_fitness + gain
 
     def _update_in_hand(self, measured: np.ndarray | None, T_tcp: np.ndarray) -> None:
         """The held object's pose in the hand from a tracked pose, unless it is implausible: a grasp does not

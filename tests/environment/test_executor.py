@@ -178,3 +178,4 @@ def test_a_held_pose_that_fits_no_better_than_the_prediction_is_no_slip() -> Non
     assert not executor._explains_better(alike)
     assert executor._explains_better(slipped)
     assert executor._explains_better(resting)
+    assert Executor(FakeEnvironment(), pick_and_place_plan(), config())._explains_better(alike)  # off by default
