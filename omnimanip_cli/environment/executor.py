@@ -437,7 +437,8 @@ class Executor:
             predicted[self._held] = T_tcp @ self._in_hand
         # 6D for what is or was in the hand (a released object may come to rest anywhere), planar for the rest
         results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening), held=self._lifted,
-                                       only=self._to_track())
+                                       only=self._to_track(),
+                                       score_prediction=self.config.in_hand_min_gain is not None)
         record = self._records[self._stage]
         seen = {}
         for name, r in results.items():

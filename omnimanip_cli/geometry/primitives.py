@@ -341,7 +341,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
     boxy, sides = _boxy(body_pts[:, :2])  # a box carries handles, never a spout (a vessel is round)
     parts.boxy = boxy
     found: list[PointCandidate] = []
-    found_parts: list[tuple[float, float, bool]] = []  # median height, width, loop
+    outer_heights: list[float] = []  # each part's outer end: mean height
     tips: list[np.ndarray] = []
     grips: list[np.ndarray] = []
     bases: list[str] = []
@@ -396,7 +396,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
                   f"tip={np.round(tip_high, 3)} body_top={body_top:.3f} n={len(pts)}")
         # the part's outer end: a spout's mouth is high and short, a handle's outer bar runs down its height
         outer_z, _outer_span = float(outer[:, 2].mean()), float(np.ptp(outer[:, 2]))
-        found_parts.append((outer_z, width, loop))
+        outer_heights.append(outer_z)
         bases.append(f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, its outer end "
                      f"{100 * outer_z:.1f} cm high")
         grip = outer.mean(axis=0)
@@ -425,7 +425,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
     pair = _opposite_pair(found, reach_of) if not boxy else None  # vessels are round; a box's parts are handles
     if pair is not None:
         i, j = pair
-        zi, zj = found_parts[i][0], found_parts[j][0]
+        zi, zj = outer_heights[i], outer_heights[j]
         if abs(zi - zj) >= 0.005:
             spout, handle_i = (i, j) if zi > zj else (j, i)
             # (no loop test here: a square spout seen from the side encloses its bore)

@@ -431,16 +431,17 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         kept.append(part)
     floated: dict[int, float] = {}  # index into kept -> height above the plane of a floating object
     for part in floating:
-        # an open drawer or a lid seen apart from its body joins it, when no camera saw through the gap
-        host = nearest_cluster(pts[part], [pts[k] for k in kept], params.attach_distance)
-        if host is not None and gap_hidden(pts[part], cKDTree(pts[kept[host]]), pts[kept[host]], seen_free,
-                                           max_gap=params.attach_distance):
-            kept[host] = np.concatenate([kept[host], part])
-            continue
-        beside = nearest_cluster(pts[part], [pts[k] for k in kept], params.attach_beside)
-        if beside is not None and attached_beside(pts[part], pts[kept[beside]]):
-            kept[beside] = np.concatenate([kept[beside], part])
-            continue
+        # an open drawer or a lid seen apart from its body joins it when no camera saw through the gap; a piece
+        # close beside an object's side joins it anyway (attached_beside)
+        host = nearest_cluster(pts[part], [pts[k] for k in kept], max(params.attach_distance, params.attach_beside))
+        if host is not None:
+            host_tree = cKDTree(pts[kept[host]])
+            gap = float(host_tree.query(pts[part])[0].min())
+            if (gap <= params.attach_distance and gap_hidden(pts[part], host_tree, pts[kept[host]], seen_free,
+                                                            max_gap=params.attach_distance)) \
+                    or (gap <= params.attach_beside and attached_beside(pts[part], pts[kept[host]])):
+                kept[host] = np.concatenate([kept[host], part])
+                continue
         args = (pts[part], h[part], cloud.camera_index[part], cloud.pixels[part], sizes)
         free = column_seen_free(pts[part], plane, frames, low=float(h[part].min()), min_height=params.min_height)
         lenient = params.model_copy(update={"max_float_height": float("inf"), "drop_cut_by_border": False})

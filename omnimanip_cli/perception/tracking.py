@@ -20,9 +20,10 @@ walls say nothing of its height once the hand hides its rim). A held object is t
 A resting object whose fit has fewer than ``min_visible`` times the inliers of its first fit is mostly
 hidden (by the arm reaching over it): it is reported unseen rather than slid along what is left of it.
 A body of revolution (symmetry ``rotational``) keeps its predicted rotation about its own axis: ICP
-cannot observe it, and a drifting yaw would turn every target defined relative to the object. A held
-object's result also carries the prediction's fitness on the same points, so the caller can tell a slip
-(the prediction no longer fits) from ICP sliding along a thin or round part (both fit alike).
+cannot observe it, and a drifting yaw would turn every target defined relative to the object. Asked for
+(``score_prediction``), a held object's result also carries the prediction's fitness on the points
+cropped around it, so the caller can tell a slip (the prediction no longer fits) from ICP sliding along
+a thin or round part (both fit alike).
 
 Poses map canonical coordinates to the world (``T_world_object``), as poses.json does. A reconstructed
 mesh does not fit the data it came from exactly (its completed back, its smoothing): the first fit of
@@ -96,7 +97,7 @@ class TrackResult:
     rmse: float
     recovered: bool = False
     visible: float | None = None  # inliers against the first fit's (1: as well seen as then), when anchored
-    prior_fitness: float | None = None  # a held object's: the prediction's fitness on the same points
+    prior_fitness: float | None = None  # a held object's prediction's fitness, when asked for
 
 
 def observed_cloud(frames: list[CameraFrame], max_width: int) -> np.ndarray:
@@ -191,10 +192,12 @@ class PoseTracker:
 
     def update(self, obs: Observation, predicted: dict[str, np.ndarray] | None = None,
                exclude: list[ExclusionBox] | None = None, only: list[str] | None = None,
-               held: set[str] | frozenset[str] = frozenset()) -> dict[str, TrackResult]:
+               held: set[str] | frozenset[str] = frozenset(), score_prediction: bool = False
+               ) -> dict[str, TrackResult]:
         """Track every object (or those in ``only``) from ``obs``. ``predicted`` overrides the last poses as
         ICP starts (a held object moves with the hand); objects in ``held`` are tracked in 6D, the others
-        on the support plane (when one is known)."""
+        on the support plane (when one is known). ``score_prediction``: held objects' results carry the
+        prediction's fitness (``prior_fitness``)."""
         t0 = time.perf_counter()
         cfg = self.config
         points = observed_cloud(list(obs.cameras.values()), cfg.max_width)
@@ -209,7 +212,7 @@ class PoseTracker:
         results = {}
         for name in names:
             planar = self.plane is not None and name not in held
-            fit = self._track_one(name, points, priors, planar)
+            fit = self._track_one(name, points, priors, planar, score_prediction)
             if fit.seen and name not in self._offset:
                 self._offset[name] = invert(reported[name]) @ fit.pose  # anchor: no motion yet
                 self._anchor_points[name] = fit.points * fit.fitness
@@ -351,7 +354,8 @@ class PoseTracker:
                 found.append((T, used, fitness, rmse))
         return max(found, key=lambda f: f[1] * f[2]) if found else None
 
-    def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool) -> TrackResult:
+    def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool,
+                   score_prediction: bool = False) -> TrackResult:
         cfg = self.config
         prior = priors[name]
         T, used, fitness, rmse = self._fit(name, points, prior, priors, planar)
@@ -371,7 +375,7 @@ class PoseTracker:
             return TrackResult(name, prior.copy(), False, used, fitness, rmse, visible=visible)
         if self.models[name].symmetry == "rotational":
             T = _keep_axis_rotation(T, prior)
-        prior_fitness = None if planar else self._fitness(name, points, prior, priors)
+        prior_fitness = self._fitness(name, points, prior, priors) if score_prediction and not planar else None
         return TrackResult(name, T, True, used, fitness, rmse, recovered, visible, prior_fitness)
 
     def _fitness(self, name: str, points: np.ndarray, T: np.ndarray, priors: dict[str, np.ndarray]) -> float:

@@ -152,7 +152,8 @@ def test_a_held_objects_result_says_how_well_the_prediction_fits() -> None:
         tracker = PoseTracker({"b": object_model("b", mesh.vertices, mesh.faces)}, {"b": T0}, TrackingConfig(),
                               plane=PLANE)
         tracker.update(render("track", [(mesh, T0)], EYES), held={"b"})
-        r = tracker.update(render("track", [(mesh, T_true)], EYES), predicted={"b": T0}, held={"b"})["b"]
+        r = tracker.update(render("track", [(mesh, T_true)], EYES), predicted={"b": T0}, held={"b"},
+                           score_prediction=True)["b"]
         assert r.seen and r.prior_fitness is not None
         gain = r.fitness - r.prior_fitness
         assert (gain > 0.3) if slip else (abs(gain) < 0.05), (slip, r.fitness, r.prior_fitness)
