@@ -37,6 +37,9 @@ class GeometricSegmentParams(_Section):
     merge_margin: float = Field(0.01, ge=0, description="a gap sample counts as seen through when a camera's "
                                 "depth reading lies this far behind it, m")
     min_points: int = Field(30, ge=1, description="clusters with fewer points are skipped and listed")
+    join_fragments: bool = Field(True, description="pieces smaller than min_points join into one cluster where "
+                                 "readings under min_height coloured unlike the table link them and their colours "
+                                 "agree (a pen lying on the table breaks where its readings dip into the noise)")
     max_extent: float = Field(0.6, gt=0, description="clusters larger than this (robot arm, background) are "
                               "skipped, m")
     workspace_min: list[float] | None = Field(None, description="optional world-frame box the objects stand "

@@ -97,7 +97,7 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     tested = viewpoints is not None and top >= 0.015 and min(w, h) >= 0.02
     if tested:
         open_top = cavity_seen(cavity_pts, cavity_views, center, plane.normal, frames,
-                               top_center=center + plane.normal * top / 2)
+                               top_center=center + plane.normal * top / 2, opening=min(w, h))
     shape = ShapeDescriptors(center=center, extents=extents, axes=axes, height=top,
                              aspect=float(top / max(w, 1e-4)), open_top=open_top)
     if viewpoints is not None and frames:
@@ -110,7 +110,7 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
                 # the deepened object (None when no camera looked down into its top)
                 shape = replace(shape, open_top=cavity_seen(
                     cavity_pts, cavity_views, shape.center, plane.normal, frames,
-                    top_center=shape.center + plane.normal * top / 2))
+                    top_center=shape.center + plane.normal * top / 2, opening=float(shape.extents[1])))
     return shape
 
 
@@ -139,11 +139,13 @@ RIM_MARGIN = 0.005  # and this far below the top of the outer wall (m)
 
 
 def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, up: np.ndarray,
-                frames: Sequence[CameraFrame] | None = None, top_center: np.ndarray | None = None) -> bool | None:
+                frames: Sequence[CameraFrame] | None = None, top_center: np.ndarray | None = None,
+                opening: float | None = None) -> bool | None:
     """True when a cavity open at the top was seen, False when none was though one could have been,
     None when no camera looked down into the top (:func:`top_observable`). With ``frames``, no cavity
     seen is a claim only when the middle of the top (``top_center``) lay in such a camera's image: one
-    whose view ends halfway across the object sees the near rim, not the far inner wall.
+    whose view ends halfway across the object sees the near rim, not the far inner wall; and, given the
+    top's narrower width (``opening``, m), only when that width spans MIN_OPENING_PX of its pixels.
 
     Only the cameras that look down into the top are asked: a level camera sees the outer wall
     alone, and its points would outvote the inner wall that a steep camera sees through the opening.
@@ -158,7 +160,7 @@ def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, 
         mine = which == k
         if mine.sum() >= 20 and top_observable(points[mine], viewpoints[mine], up):
             looking |= mine
-            if frames is None or top_center is None or _in_view(top_center, eyes[k], frames):
+            if frames is None or top_center is None or _top_resolved(top_center, opening, eyes[k], frames):
                 whole_top = True
     if not looking.any():
         return None
@@ -202,15 +204,27 @@ def floor_inside_rim(points: np.ndarray, center: np.ndarray, up: np.ndarray, inn
     return len(quadrants) == 4
 
 
-def _in_view(world: np.ndarray, eye: np.ndarray, frames: Sequence[CameraFrame], margin: int = 4) -> bool:
-    """Whether ``world`` projects inside the image of the camera at ``eye`` (True when none is there)."""
+MIN_OPENING_PX = 12.0
+# an opening narrower than this in the image shows too few inner-wall readings to tell (realsense-class noise,
+# normals over a centimetre): at 320x240, 45 deg, a pen holder's 3.3-3.8 cm top spanning 10-11 pixels showed
+# its cavity in none of 5 dev scenes (seeds 500-529), one spanning 11-17 pixels in 23 of 25
+
+
+def _top_resolved(world: np.ndarray, opening: float | None, eye: np.ndarray, frames: Sequence[CameraFrame],
+                  margin: int = 4) -> bool:
+    """Whether ``world`` projects inside the image of the camera at ``eye`` with a width ``opening`` there spanning
+    at least MIN_OPENING_PX pixels (True when no such camera is in ``frames``)."""
     from omnimanip_cli.geometry import camera
 
     for f in frames:
-        if np.linalg.norm(np.asarray(f.T_world_cam, float)[:3, 3] - eye) < 1e-6:
+        T = np.asarray(f.T_world_cam, float)
+        if np.linalg.norm(T[:3, 3] - eye) < 1e-6:
             uv, z = camera.project(world[None, :], f.K, f.T_world_cam)
             u, v = float(uv[0, 0]), float(uv[0, 1])
-            return bool(z[0] > 0 and margin <= u < f.width - margin and margin <= v < f.height - margin)
+            seen = bool(z[0] > 0 and margin <= u < f.width - margin and margin <= v < f.height - margin)
+            across = float(np.asarray(f.K, float)[0, 0]) * opening / float(np.linalg.norm(world - eye)) \
+                if opening is not None else np.inf
+            return seen and across >= MIN_OPENING_PX
     return True
 
 

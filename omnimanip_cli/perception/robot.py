@@ -52,13 +52,16 @@ def upward_out_of_view(points: np.ndarray, camera_index: np.ndarray, at_border: 
     return out
 
 
-def _upright(points: np.ndarray, which: np.ndarray, up: np.ndarray, radius: float = 0.015) -> np.ndarray:
-    """Whether the surface at each of ``points[which]`` is upright (normal within 60 deg of horizontal)."""
+FLAT_COS = 0.9  # a surface whose normal lies within 26 deg of up is a flat top
+
+
+def _flat(points: np.ndarray, which: np.ndarray, up: np.ndarray, radius: float = 0.015) -> np.ndarray:
+    """Whether the surface at each of ``points[which]`` is a flat top (normal within FLAT_COS of up)."""
     import open3d as o3d
 
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
     pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=20))
-    return np.abs(np.asarray(pcd.normals)[which] @ up) < 0.5
+    return np.abs(np.asarray(pcd.normals)[which] @ up) > FLAT_COS
 
 
 def _cameras_seeing(camera_index: np.ndarray, share: float = 0.05, least: int = 5) -> list[int]:
@@ -76,11 +79,12 @@ def cut_in_every_view(camera_index: np.ndarray, at_border: np.ndarray) -> bool:
 def rises_out_of_view(points: np.ndarray, heights: np.ndarray, camera_index: np.ndarray, leaves_up: np.ndarray,
                       up: np.ndarray, *, top_share: float = 0.15, min_points: int = 5, top_margin: float = 0.01,
                       summit_band: float = 0.015, summit_share: float = 0.3) -> bool:
-    """A standing part that runs out of some camera's image at its top, upward, along an upright surface
-    (at least ``summit_share`` of its points within ``summit_band`` of its highest lie on the border),
+    """A standing part that runs out of some camera's image at its top, upward, along a surface that is no flat
+    top (at least ``summit_share`` of its points within ``summit_band`` of its highest lie on the border),
     with no other camera seeing it end as high: it goes on above what the cameras show (a robot's base
     column, a shelf's side). A cabinet cut by the border shows its flat top there; a vase cut by a wrist
-    camera's border is seen whole, up to its rim, by another camera."""
+    camera's border is seen whole, up to its rim, by another camera. (An upright surface alone is too strict: from
+    25 deg the border cuts a robot's shoulder dome, its normals 30-55 deg off up.)"""
     cams = _cameras_seeing(camera_index)
     cut_at: list[float] = []
     whole_to: list[float] = []
@@ -91,7 +95,7 @@ def rises_out_of_view(points: np.ndarray, heights: np.ndarray, camera_index: np.
         summit = hc >= hc.max() - summit_band  # where it ends in this view: at the border, or a top seen
         cand = np.flatnonzero(mine)[top & leaves_up[mine]]
         if (len(cand) >= min_points and float(np.mean(leaves_up[mine][summit])) >= summit_share
-                and float(np.mean(_upright(points, cand, up))) >= 0.5):
+                and float(np.mean(_flat(points, cand, up))) < 0.5):
             cut_at.append(float(hc.max()))
         else:
             whole_to.append(float(hc.max()))

@@ -213,6 +213,46 @@ def surely_seen_through(frames: Sequence[CameraFrame], margin: float):
     return seen
 
 
+def join_fragments(parts: list[np.ndarray], points: np.ndarray, bridge: np.ndarray, *, eps: float,
+                   min_points: int) -> list[np.ndarray]:
+    """The pieces smaller than ``min_points`` joined with the ``bridge`` readings that link them (chains within
+    ``eps``) into one part where together they reach ``min_points``; the other parts are returned unchanged.
+
+    A thin object lying on the table (a pen 1.2 cm high) keeps only the tops of its readings above min_height:
+    where the depth noise pulls the rest under it, the object breaks into pieces each below min_points, or
+    leaves one. Its readings under min_height still carry its colour, unlike the table's (``bridge``): they link
+    the pieces and count with them. Noise specks on the table are table-coloured and link nothing; the readings
+    within ``eps`` of a larger part are its foot (grown into it later) and link nothing either. (The pieces' own
+    colours need not agree: a piece of a dozen readings is mostly its edge, its colour mixed with the table's.)
+    ``parts`` and ``bridge`` index ``points``."""
+    small = [k for k, p in enumerate(parts) if len(p) < min_points]
+    if not small or not bridge.any():
+        return parts
+    frag = np.concatenate([parts[k] for k in small])
+    owner = np.concatenate([np.full(len(parts[k]), k) for k in small])
+    links = np.setdiff1d(np.flatnonzero(bridge), np.concatenate(parts))
+    large = [p for p in parts if len(p) >= min_points]
+    if large and len(links):
+        links = links[~np.isfinite(cKDTree(points[np.concatenate(large)]).query(points[links],
+                                                                                 distance_upper_bound=eps)[0])]
+    component = np.empty(len(frag) + len(links), int)
+    for c, cl in enumerate(euclidean_clusters(points[np.concatenate([frag, links])], eps)):
+        component[cl.indices] = c
+    link_component = component[len(frag):]
+    groups: dict[int, list[int]] = {}
+    for k in small:
+        groups.setdefault(int(component[:len(frag)][owner == k][0]), []).append(k)
+    joined: set[int] = set()
+    out: list[np.ndarray] = []
+    for c, members in groups.items():
+        linked = links[link_component == c]
+        if not len(linked) or sum(len(parts[k]) for k in members) + len(linked) < min_points:
+            continue
+        out.append(np.concatenate([*(parts[k] for k in members), linked]))
+        joined.update(members)
+    return [p for k, p in enumerate(parts) if k not in joined] + out
+
+
 def nearest_cluster(points: np.ndarray, clusters: list[np.ndarray], within: float) -> int | None:
     """Index of the cluster closest to ``points`` if closer than ``within``."""
     best, best_d = None, within
@@ -406,6 +446,9 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         groups = [candidate[g] for g in merged]
     parts = [part for group in groups
              for part in _parts_of(group, cloud, plane, frames, seeds, capped, params, skipped, robot)]
+    if params.join_fragments and table is not None:
+        bridge = table.joins(cloud.colors, h, params.colour_min_height, params.min_height, ~inside | far[ds])
+        parts = join_fragments(parts, pts, bridge, eps=params.cluster_eps, min_points=params.min_points)
     seen_free = surely_seen_through(frames, params.merge_margin)
     robot_idx = np.concatenate(robot) if robot else np.zeros(0, np.int64)
     robot_pts, robot_colors = pts[robot_idx], cloud.colors[robot_idx]

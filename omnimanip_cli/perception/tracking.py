@@ -66,6 +66,18 @@ class ObjectModel:
         self.hi = self.points.max(axis=0)
 
 
+def icp_conditioning(model: ObjectModel) -> float:
+    """How well point-to-plane ICP pins the object's pose down: the smallest over the largest eigenvalue of its
+    surface's 6x6 information matrix (rows [p x n / L, n], L the samples' RMS radius about their centroid). About
+    0 for a surface of revolution (its roll about the axis moves no point off the surface: a stem, a pen, a
+    cup); a handle and a spout break that (teapots measured 0.21, flowers 0.008-0.016)."""
+    centred = model.points - model.points.mean(axis=0)
+    scale = max(float(np.sqrt((centred ** 2).sum(axis=1).mean())), 1e-9)
+    rows = np.hstack([np.cross(centred, model.normals) / scale, model.normals])
+    eig = np.linalg.eigvalsh(rows.T @ rows / len(rows))
+    return float(eig[0] / max(eig[-1], 1e-12))
+
+
 def object_model(name: str, vertices: np.ndarray, faces: np.ndarray, symmetry: str = "none",
                  samples: int = 1500, seed: int = 0) -> ObjectModel:
     """Surface samples of a canonical-frame mesh (evenly spread, with the faces' outward normals)."""

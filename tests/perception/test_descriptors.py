@@ -74,6 +74,22 @@ def test_a_deep_narrow_opening_seen_from_straight_above_is_open():
     assert [i.shape.open_top for i in by_y] == [True, False]
 
 
+@pytest.mark.parametrize("width,expected", [(640, False), (160, None)])
+def test_a_closed_top_is_claimed_only_where_its_width_spans_enough_pixels(width, expected):
+    # a narrow closed tube: 3 cm across spans ~24 pixels at 640x480 (closed, seen) and ~6 at 160x120, too few
+    # to show an inner wall were there one (no claim)
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import SceneObject, SyntheticScene, cylinder, render_views, yaw_pose
+
+    scene = SyntheticScene(objects=[SceneObject("tube", cylinder(0.016, 0.09), yaw_pose(0.55, 0.0, 0.0),
+                                                (0.2, 0.3, 0.7))])
+    frames, _ = render_views(scene, width, width * 3 // 4, elevations=(50.0,), azimuths=(180.0,), distance=0.7)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    tube = max(seg.instances, key=lambda i: len(i.points))
+    assert tube.shape.open_top is expected, tube.shape.extents
+
+
 def test_floor_inside_rim_needs_a_deep_floor_and_a_rim_all_round():
     from omnimanip_cli.perception.descriptors import floor_inside_rim
 

@@ -3,7 +3,7 @@ import pytest
 
 from omnimanip_cli.perception.config import GeometricSegmentParams
 from omnimanip_cli.perception.errors import NothingOnPlaneError
-from omnimanip_cli.perception.segmentation import attached_beside, segment_scene
+from omnimanip_cli.perception.segmentation import attached_beside, join_fragments, segment_scene
 from omnimanip_cli.perception.synthetic import SyntheticScene, render_views
 
 
@@ -145,6 +145,24 @@ def test_a_structure_rising_above_the_height_limit_is_a_robot_not_an_object():
     assert len(kept.instances) == 2
 
 
+def test_a_column_whose_dome_the_border_cuts_is_a_robot_not_an_object():
+    # a robot's base with its shoulder dome, from 25 deg: the image's top border cuts the dome, whose normals
+    # lie 30-60 deg off up; it rises out of view all the same (a flat top cut there would be an object's)
+    import trimesh
+
+    from omnimanip_cli.perception.synthetic import SceneObject, cylinder, yaw_pose
+
+    dome = trimesh.creation.capsule(height=0.3, radius=0.06)
+    dome.apply_translation((0, 0, 0.21))
+    column = SceneObject("robot base", dome, yaw_pose(0.3, 0.0, 0.0), (0.7, 0.7, 0.7))
+    can = SceneObject("can", cylinder(0.03, 0.1), yaw_pose(0.6, 0.1, 0.0), (0.15, 0.35, 0.85))
+    frames, _ = render_views(SyntheticScene(objects=[column, can]), 160, 120, elevations=(25.0,), azimuths=(180.0,),
+                             distance=0.9)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    assert [round(i.shape.height, 1) for i in seg.instances] == [0.1], seg.skipped
+    assert any(s.startswith("robot:") for s in seg.skipped)
+
+
 def test_an_arm_floating_in_from_the_image_border_is_removed():
     from omnimanip_cli.perception.synthetic import SceneObject, box, cylinder, yaw_pose
 
@@ -225,3 +243,29 @@ def test_a_floating_piece_beside_an_object_within_its_height_is_attached_to_it()
     assert attached_beside(open_drawer, cabinet)
     assert not attached_beside(lid_above, cabinet)
     assert not attached_beside(big, cabinet)
+
+
+def test_pieces_below_min_points_linked_by_readings_unlike_the_table_join() -> None:
+    # a pen lying on the table in two pieces of 20 readings, 3 cm apart; its middle read under min_height
+    rng = np.random.default_rng(0)
+    left = rng.uniform((0.50, -0.005, 0.009), (0.54, 0.005, 0.012), (20, 3))
+    right = rng.uniform((0.57, -0.005, 0.009), (0.61, 0.005, 0.012), (20, 3))
+    middle = np.column_stack([np.linspace(0.54, 0.57, 8), np.zeros(8), np.full(8, 0.005)])
+    speck = rng.uniform((0.80, 0.2, 0.009), (0.81, 0.21, 0.010), (12, 3))  # table noise, far off
+    cup = rng.uniform((0.30, 0.1, 0.0), (0.38, 0.18, 0.1), (200, 3))
+    foot = np.column_stack([np.linspace(0.385, 0.42, 25), np.full(25, 0.14), np.full(25, 0.005)])  # the cup's
+    crumb = rng.uniform((0.425, 0.135, 0.009), (0.43, 0.145, 0.010), (6, 3))  # a speck at the foot's end
+    points = np.concatenate([left, right, middle, speck, cup, foot, crumb])
+    parts = [np.arange(20), np.arange(20, 40), np.arange(48, 60), np.arange(60, 260), np.arange(285, 291)]
+    bridge = np.zeros(len(points), bool)
+    bridge[40:48] = True  # the middle's readings have the pen's colour
+    bridge[260:285] = True  # so has the cup's foot
+    joined = join_fragments(parts, points, bridge, eps=0.022, min_points=30)
+    # the pen's pieces and middle are one part; the speck stays; the crumb takes none of the cup's foot
+    assert sorted(len(p) for p in joined) == [6, 12, 48, 200]
+    # table-coloured middle readings link nothing; nor do pieces too small together
+    assert join_fragments(parts, points, np.zeros(len(points), bool), eps=0.022, min_points=30) == parts
+    assert len(join_fragments(parts, points, bridge, eps=0.022, min_points=49)) == 5
+    # one piece left with its coloured readings under min_height counts them
+    one = join_fragments([np.arange(20)], points[:48], np.arange(48) >= 40, eps=0.03, min_points=25)
+    assert [len(p) for p in one] == [28]
