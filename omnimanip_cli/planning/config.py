@@ -100,6 +100,14 @@ class MotionParams(_Section):
     pre_target: float = Field(0.08, gt=0, description="pre-target above a place/fit/insert target, m")
     pre_contact: float = Field(0.03, gt=0, description="back-off before pushing or pressing, m")
     retreat: float = Field(0.08, gt=0, description="retreat along -approach and up after a release, m")
+    insert_floor_gap: float | None = Field(0.025, ge=0, description="after an insert's target the held object goes "
+                                           "on down until its lowest point is this far above its container's "
+                                           "lowest perceived point, as far as the hand stays insert_hand_clearance "
+                                           "clear of the scene, then is released (a flower let go at the rim fell "
+                                           "8-10 cm, caught its head on the opening pads and left with the hand); "
+                                           "null: release at the solved target, m")
+    insert_hand_clearance: float = Field(0.01, ge=0, description="the least distance of the hand from the other "
+                                         "objects on that deeper descent, m")
     pour_hold: float = Field(3.5, ge=0, description="hold at the pour tilt, s")
     pour_tilt_step_deg: float = Field(3.0, gt=0, description="orientation step of the pour's tilt path")
     strike_depth: float = Field(0.008, ge=0, description="how far a hammer strike goes past the target, m")

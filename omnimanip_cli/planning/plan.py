@@ -440,6 +440,10 @@ class Planner:
             self._free(state, self._transport_poses(state.T, pre_of(T), carry), "transport", stage.index,
                        m.lift_speed, exclude=(held.object,))
             self._straight(state, [T], "target", stage.index, m.contact_speed)
+            deep = self._insert_deeper(T, held, c.passive.object, v_up) if stage.action == "insert" else None
+            if deep is not None:
+                self._straight(state, [deep], "target", stage.index, m.contact_speed)
+                T = deep
             self._hold(state, "hold", stage.index, 0.2)
             self._hold(state, "release", stage.index, m.open_seconds,
                        gripper=opening_command(self._release_opening(T, held)))
@@ -470,6 +474,28 @@ class Planner:
                         T_world_object_target=_r(T @ held.T_tcp_object), gripper=gripper, waypoints=[0, 0],
                         losses=_rounded(sol.losses), violation=_violation(sol.distance_m, sol.angle_deg),
                         optimizer=sol.optimizer, iterations=sol.iterations)
+
+    def _insert_deeper(self, T: np.ndarray, held: Held, container: str | None, v_up: np.ndarray,
+                       step: float = 0.005) -> np.ndarray | None:
+        """The TCP pose lower along ``v_up`` than the insert's target ``T`` that brings the held object's lowest
+        point ``motion.insert_floor_gap`` above the container's lowest perceived point, raised in ``step``s until
+        the hand stays ``motion.insert_hand_clearance`` clear of the scene; None when no deeper pose is needed
+        or clear. The container's inside is perceived poorly (a narrow vase shows few points of its floor), so
+        its bottom is its lowest point: the gap allows for the floor's thickness."""
+        m = self.config.motion
+        if m.insert_floor_gap is None or container is None or container not in self.scene.objects:
+            return None
+        obj = self.scene.objects[held.object]
+        lowest = float((apply(T @ held.T_tcp_object, obj.surface_points(256)) @ v_up).min())
+        bottom = float((self.scene.objects[container].world_vertices @ v_up).min())
+        depth = lowest - bottom - m.insert_floor_gap
+        hand = hand_points(held.opening, self.config.optimize.gripper_points)
+        for d in np.arange(depth, step, -step):
+            deep = T.copy()
+            deep[:3, 3] -= d * v_up
+            if float(self.scene.distance(apply(deep, hand), held.object).min()) >= m.insert_hand_clearance:
+                return deep
+        return None
 
     def _release_opening(self, T: np.ndarray, held: Held) -> float:
         """The widest the hand may open at ``T`` to let go: the full stroke where the open hand stays clear of
