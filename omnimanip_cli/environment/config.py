@@ -106,12 +106,17 @@ class ExecuteConfig(_Section):
     in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked farther than this from its "
                                      "grasp is a tracking error, not a slip (a slip that far drops it), m")
     in_hand_max_turn_deg: float = Field(30.0, gt=0, description="the same for rotation, degrees")
-    in_hand_min_gain: float | None = Field(None, ge=0, le=1, description="when set, a held object's tracked pose "
-                                           "replaces the one in the hand only when it fits this much better (share "
-                                           "of points within the finest correspondence distance) than the "
-                                           "prediction; null: off. 0.15 kept a stem's in-hand pose from drifting "
-                                           "while the hand turned it (insert_flower 10090, 10097 replayed) but "
-                                           "left a pot's real swing uncorrected (pour_tea 10107); off by default")
+    in_hand_min_gain: float | None = Field(0.15, ge=0, le=1, description="a held object whose mesh ICP pins "
+                                           "down poorly (in_hand_gate_conditioning) takes its tracked pose in the "
+                                           "hand only when it fits this much better (share of points within the "
+                                           "finest correspondence distance) than the prediction; null: off. A "
+                                           "stem's in-hand pose drifted 2.5-6 cm along and about its axis while "
+                                           "the hand turned it (insert_flower 10090, 10097, 10099: the gate fixed "
+                                           "all three in replays)")
+    in_hand_gate_conditioning: float = Field(0.08, ge=0, le=1, description="the gate applies to held objects whose "
+                                             "ICP conditioning (perception.tracking.icp_conditioning) is below "
+                                             "this: a flower's 0.008-0.016, not a teapot's 0.21 (whose real swing "
+                                             "in the hand the gate left uncorrected: pour_tea 10107)")
     frame_interval: float = Field(0.5, gt=0, description="camera images are kept in log.npz this often (s)")
     tracking: TrackingConfig = TrackingConfig()
     sim: SimExecuteConfig = SimExecuteConfig()

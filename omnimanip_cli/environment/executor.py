@@ -48,7 +48,7 @@ from omnimanip_cli.geometry.transforms import (
     rotation_angle,
     slerp,
 )
-from omnimanip_cli.perception.tracking import PoseTracker, TrackResult, object_model
+from omnimanip_cli.perception.tracking import PoseTracker, TrackResult, icp_conditioning, object_model
 
 ReplanFn = Callable[[Observation, int], ExecutionPlan]  # (fresh observation, attempt 1..) -> a new plan
 TruthFn = Callable[[], dict[str, np.ndarray]]  # simulation only: label -> true T_world_object
@@ -175,6 +175,9 @@ class Executor:
             models = {k: object_model(k, o.vertices, o.faces, o.symmetry, self.config.tracking.model_points)
                       for k, o in plan.objects.items()}
             self._tracker = PoseTracker(models, self._planned, self.config.tracking, plane=plan.plane)
+        # held objects whose in-hand pose the fit gate guards (ICP pins their pose down poorly)
+        self._gated: set[str] = set() if self._tracker is None or self.config.in_hand_min_gain is None else {
+            k for k, m in self._tracker.models.items() if icp_conditioning(m) < self.config.in_hand_gate_conditioning}
         self._truth0 = self.truth_fn() if self.truth_fn is not None else None
         self._track0 = {k: T.copy() for k, T in self._planned.items()}
         self._next_track = self.env.time
@@ -438,7 +441,7 @@ class Executor:
         # 6D for what is or was in the hand (a released object may come to rest anywhere), planar for the rest
         results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening), held=self._lifted,
                                        only=self._to_track(),
-                                       score_prediction=self.config.in_hand_min_gain is not None)
+                                       score_prediction=self._held in self._gated)
         record = self._records[self._stage]
         seen = {}
         for name, r in results.items():
@@ -468,10 +471,11 @@ class Executor:
         return interpolate(previous, measured, self.config.tracking.smoothing)
 
     def _explains_better(self, r: TrackResult) -> bool:
-        """Whether a held object's tracked pose fits the points clearly better than the prediction (a slip), when
-        ``in_hand_min_gain`` asks for it."""
+        """Whether a held object's tracked pose fits the points clearly better than the prediction (a slip), where
+        the gate asks for it (``in_hand_min_gain``, on the objects ICP pins down poorly)."""
         gain = self.config.in_hand_min_gain
-        return gain is None or r.prior_fitness is None or r.fitness >= r.prior_fitness + gain
+        return gain is None or self._held not in self._gated or r.prior_fitness is None \
+            or r.fitness >= r.prior_fitness + gain
 
     def _update_in_hand(self, measured: np.ndarray | None, T_tcp: np.ndarray) -> None:
         """The held object's pose in the hand from a tracked pose, unless it is implausible: a grasp does not

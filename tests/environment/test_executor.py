@@ -170,12 +170,21 @@ def test_a_position_only_retarget_keeps_the_held_point_where_planned() -> None:
 def test_a_held_pose_that_fits_no_better_than_the_prediction_is_no_slip() -> None:
     from omnimanip_cli.perception.tracking import TrackResult
 
-    executor = Executor(FakeEnvironment(), pick_and_place_plan(), config(in_hand_min_gain=0.15))
+    import trimesh
+
+    stem = trimesh.creation.cylinder(radius=0.004, height=0.2)
+    objects = {"block": spec("block", block_mesh(), pose(np.eye(3), (0.5, 0.0, 0.0))),
+               "stem": spec("stem", stem, pose(np.eye(3), (0.4, 0.1, 0.1)))}
+    executor = Executor(FakeEnvironment(), pick_and_place_plan(objects=objects), config())
+    assert executor._gated == {"stem"}  # ICP leaves its roll free; a box pins ICP down
+    executor._held = "block"
     moved = pose(np.eye(3), (0.5, 0.02, 0.1))
     alike = TrackResult("block", moved, True, 200, fitness=0.82, rmse=0.002, prior_fitness=0.78)
     slipped = TrackResult("block", moved, True, 200, fitness=0.80, rmse=0.002, prior_fitness=0.30)
     resting = TrackResult("block", moved, True, 200, fitness=0.80, rmse=0.002)  # no prediction's fit: planar
+    assert executor._explains_better(alike)  # the block's tracked pose is taken as it comes
+    executor._gated = {"block"}  # as were it a stem
     assert not executor._explains_better(alike)
     assert executor._explains_better(slipped)
     assert executor._explains_better(resting)
-    assert Executor(FakeEnvironment(), pick_and_place_plan(), config())._explains_better(alike)  # off by default
+    assert not Executor(FakeEnvironment(), pick_and_place_plan(objects=objects), config(in_hand_min_gain=None))._gated

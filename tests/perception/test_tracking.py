@@ -157,3 +157,18 @@ def test_a_held_objects_result_says_how_well_the_prediction_fits() -> None:
         assert r.seen and r.prior_fitness is not None
         gain = r.fitness - r.prior_fitness
         assert (gain > 0.3) if slip else (abs(gain) < 0.05), (slip, r.fitness, r.prior_fitness)
+
+
+def test_icp_conditioning_is_low_for_a_surface_of_revolution_and_broken_by_a_handle() -> None:
+    import trimesh
+
+    from omnimanip_cli.perception.synthetic import box, cylinder
+    from omnimanip_cli.perception.tracking import icp_conditioning, object_model
+
+    handle = box(0.015, 0.02, 0.07)
+    handle.apply_translation((0.065, 0.0, 0.015))
+    values = {name: icp_conditioning(object_model(name, m.vertices, m.faces)) for name, m in [
+        ("stem", cylinder(0.004, 0.2)), ("can", cylinder(0.05, 0.1)), ("block", box(0.1, 0.06, 0.04)),
+        ("pot", trimesh.util.concatenate([cylinder(0.05, 0.1), handle]))]}
+    assert values["stem"] < 0.01 and values["can"] < 0.01, values  # roll about the axis moves nothing
+    assert values["pot"] > 0.08 and values["block"] > 0.15, values
