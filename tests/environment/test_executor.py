@@ -168,9 +168,9 @@ def test_a_position_only_retarget_keeps_the_held_point_where_planned() -> None:
 
 
 def test_a_held_pose_that_fits_no_better_than_the_prediction_is_no_slip() -> None:
-    from omnimanip_cli.perception.tracking import TrackResult
-
     import trimesh
+
+    from omnimanip_cli.perception.tracking import TrackResult
 
     stem = trimesh.creation.cylinder(radius=0.004, height=0.2)
     objects = {"block": spec("block", block_mesh(), pose(np.eye(3), (0.5, 0.0, 0.0))),

@@ -185,6 +185,10 @@ def test_a_handle_whose_outer_bar_lost_its_lower_half_is_grasped_no_higher_than_
     whole_bar = np.column_stack([rng.uniform(0.026, 0.03, 200), np.zeros(200), rng.uniform(0.015, 0.085, 200)])
     part = np.concatenate([upper, lower, whole_bar])
     assert abs(_handle_grip_height(part, part[:, 0]) - 0.05) < 0.01  # about halfway: the bar's rule
+    # a strip of noise on the table reaching out below a handle whose lower half is missing is no part of it
+    strip = np.column_stack([rng.uniform(0.0, 0.04, 60), np.zeros(60), rng.uniform(0.002, 0.01, 60)])
+    part = np.concatenate([upper, bar, strip])
+    assert _handle_grip_height(part, part[:, 0]) > 0.05
 
 
 def test_the_opposite_pair_is_read_with_at_most_one_smaller_part_beside_it() -> None:
