@@ -437,21 +437,22 @@ class Planner:
             self._free(state, [T], "transport", stage.index, m.lift_speed, exclude=(held.object,))
             self._hold(state, "hold", stage.index, m.hold)
         elif stage.action in ("place", "fit", "insert"):
+            # the joints at the target along the path _choose_target checked: the IK branch the arm will be on
+            q_at = self.reach.path(path_of(T), state.q, T_from=state.T, steps=6)
+            q_at = state.q if q_at is None else q_at
             self._free(state, self._transport_poses(state.T, pre_of(T), carry), "transport", stage.index,
                        m.lift_speed, exclude=(held.object,))
             self._straight(state, [T], "target", stage.index, m.contact_speed)
-            deep = self._insert_deeper(T, held, c.passive.object, v_up) if stage.action == "insert" else None
+            deep = (self._insert_deeper(T, held, c.passive.object, v_up, q_at) if stage.action == "insert"
+                    else None)
             if deep is not None:
                 self._straight(state, [deep], "target", stage.index, m.contact_speed)
                 T = deep
             self._hold(state, "hold", stage.index, 0.2)
             self._hold(state, "release", stage.index, m.open_seconds,
                        gripper=opening_command(self._release_opening(T, held)))
-            back = T.copy()
-            back[:3, 3] -= m.retreat * T[:3, 2]
-            up = back.copy()
-            up[:3, 3] += m.retreat * UP
-            self._straight(state, [back, up], "retreat", stage.index, m.approach_speed)
+            self._straight(state, self._release_retreat(T, q_at, held.object), "retreat", stage.index,
+                           m.approach_speed)
             state.held, gripper = None, "open"
         elif stage.action == "pour":
             T_start, tilt = self._pour_path(state, problem, T, held)
@@ -476,12 +477,14 @@ class Planner:
                         optimizer=sol.optimizer, iterations=sol.iterations)
 
     def _insert_deeper(self, T: np.ndarray, held: Held, container: str | None, v_up: np.ndarray,
-                       step: float = 0.005) -> np.ndarray | None:
+                       q_near: np.ndarray, step: float = 0.005) -> np.ndarray | None:
         """The TCP pose lower along ``v_up`` than the insert's target ``T`` that brings the held object's lowest
         point ``motion.insert_floor_gap`` above the container's lowest perceived point, raised in ``step``s until
-        the hand stays ``motion.insert_hand_clearance`` clear of the scene; None when no deeper pose is needed
-        or clear. The container's inside is perceived poorly (a narrow vase shows few points of its floor), so
-        its bottom is its lowest point: the gap allows for the floor's thickness."""
+        the hand stays ``motion.insert_hand_clearance`` clear of the scene and IK follows the way down from
+        ``T`` (warm-started from ``q_near``; insert_flower 10121: the full depth was out of the arm's reach and
+        the whole plan failed); None when no deeper pose is needed, clear and reachable. The container's inside
+        is perceived poorly (a narrow vase shows few points of its floor), so its bottom is its lowest point: the
+        gap allows for the floor's thickness."""
         m = self.config.motion
         if m.insert_floor_gap is None or container is None or container not in self.scene.objects:
             return None
@@ -490,12 +493,43 @@ class Planner:
         bottom = float((self.scene.objects[container].world_vertices @ v_up).min())
         depth = lowest - bottom - m.insert_floor_gap
         hand = hand_points(held.opening, self.config.optimize.gripper_points)
+        q_target = self.reach.pose(T, q_near)
+        if q_target is None:
+            return None
         for d in np.arange(depth, step, -step):
             deep = T.copy()
             deep[:3, 3] -= d * v_up
-            if float(self.scene.distance(apply(deep, hand), held.object).min()) >= m.insert_hand_clearance:
+            if (float(self.scene.distance(apply(deep, hand), held.object).min()) >= m.insert_hand_clearance
+                    and self.reach.path([deep], q_target, T_from=T, steps=10) is not None):
                 return deep
         return None
+
+    def _release_retreat(self, T: np.ndarray, q_near: np.ndarray, released: str) -> list[np.ndarray]:
+        """The way out of an open hand at ``T``: back along the approach axis and up, or, where IK cannot follow
+        that (insert_flower 10121: the arm at the edge of its reach stayed with its fingers round the stem, which
+        leant on them), out sideways between the finger faces (the hand's x, never its closing y) with or
+        without backing, then up; the first whose poses IK follows and whose open hand stays clear of the other
+        objects. The plain way when none is (only a final retreat may then be cut short)."""
+        m = self.config.motion
+        R = T[:3, :3]
+        x, z = R[:, 0], R[:, 2]
+        ways = [-z, (-z + x) / np.sqrt(2.0), (-z - x) / np.sqrt(2.0), x, -x]
+        hand = hand_points(MAX_OPENING, self.config.optimize.gripper_points)
+        q_target = self.reach.pose(T, q_near)
+        out: list[list[np.ndarray]] = []
+        for way in ways:
+            back = T.copy()
+            back[:3, 3] += m.retreat * way
+            up = back.copy()
+            up[:3, 3] += m.retreat * UP
+            out.append([back, up])
+            if q_target is None:
+                break
+            plain = len(out) == 1  # the usual way out needs no clearance check: it backs out the way it came
+            clear = plain or float(self.scene.distance(apply(back, hand), released).min()) > 0.0
+            if clear and self.reach.path([back, up], q_target, T_from=T) is not None:
+                return [back, up]
+        return out[0]
 
     def _release_opening(self, T: np.ndarray, held: Held) -> float:
         """The widest the hand may open at ``T`` to let go: the full stroke where the open hand stays clear of
