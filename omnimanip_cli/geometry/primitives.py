@@ -402,7 +402,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         grip = outer.mean(axis=0)
         if not boxy:
             # a vessel's handle is seen mostly from above (its upper spoke): grasp its outer bar a little above halfway
-            grip[2] = _handle_grip_height(pts, t, floor=float(s[:, 2].min()))
+            grip[2] = _handle_grip_height(pts, t, floor=float(s[:, 2].min()), top=float(s[:, 2].max()))
         grips.append(grip)
         reach_of.append(reach)
         tips.append(tip_high)
@@ -595,20 +595,27 @@ LYING_PART_MIN_CELLS = 20  # of 3 mm: 1.8 cm^2
 LYING_PART_RADIAL = 0.6
 
 
-def _handle_grip_height(part: np.ndarray, outward: np.ndarray, floor: float = 0.0) -> float:
+HANDLE_GRIP_MAX_SHARE = 0.55  # of the vessel's height: a handle is held about halfway up (dev pots: 0.37-0.53)
+
+
+def _handle_grip_height(part: np.ndarray, outward: np.ndarray, floor: float = 0.0,
+                        top: float | None = None) -> float:
     """Where to grasp a vessel's handle: a little above halfway up its outer bar (the outer 12 mm of ``part``
     along ``outward``, the samples' distances out), and no higher than the middle of the part's height: where the
     reconstruction kept only the top of the outer bar, the bar alone put the grasp on the upper spoke (pour_tea
     10088: 2.9 cm high; the pot turned in the hand). A handle stands clear of the table: the part's samples within
     SKIRT_HEIGHT of the object's bottom (``floor``) are noise on the table and do not count (pour_tea 10115: such a
     strip below a handle whose lower half was not reconstructed put the grasp 4 mm high; every grasp hit the
-    table)."""
+    table). Nor higher than HANDLE_GRIP_MAX_SHARE of the vessel's height (``top`` over ``floor``): where only the
+    upper spoke was reconstructed the grasp sat on it and the pot swung 45 degrees in the hand (pour_tea 10125:
+    9.7 cm against the true 7.0)."""
     above = part[:, 2] > floor + SKIRT_HEIGHT
     if above.sum() >= 10:
         part, outward = part[above], outward[above]
     bar = part[outward >= outward.max() - 0.012]
     lo_z, hi_z = np.percentile(part[:, 2], [5, 95])
-    return min(float(bar[:, 2].min() + 0.6 * np.ptp(bar[:, 2])), float(0.5 * (lo_z + hi_z)))
+    grip = min(float(bar[:, 2].min() + 0.6 * np.ptp(bar[:, 2])), float(0.5 * (lo_z + hi_z)))
+    return grip if top is None else min(grip, floor + HANDLE_GRIP_MAX_SHARE * (top - floor))
 
 
 def _opposite_pair(found: list[PointCandidate], reach_of: list[float]) -> tuple[int, int] | None:
