@@ -595,7 +595,7 @@ LYING_PART_MIN_CELLS = 20  # of 3 mm: 1.8 cm^2
 LYING_PART_RADIAL = 0.6
 
 
-HANDLE_GRIP_MAX_SHARE = 0.55  # of the vessel's height: a handle is held about halfway up (dev pots: 0.37-0.53)
+HANDLE_GRIP_MAX_SHARE = 0.45  # of the vessel's height: a handle is held below halfway up (dev pots: 0.37-0.53)
 
 
 def _handle_grip_height(part: np.ndarray, outward: np.ndarray, floor: float = 0.0,

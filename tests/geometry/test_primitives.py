@@ -189,10 +189,10 @@ def test_a_handle_whose_outer_bar_lost_its_lower_half_is_grasped_no_higher_than_
     strip = np.column_stack([rng.uniform(0.0, 0.04, 60), np.zeros(60), rng.uniform(0.002, 0.01, 60)])
     part = np.concatenate([upper, bar, strip])
     assert _handle_grip_height(part, part[:, 0]) > 0.05
-    # only the upper spoke kept: the grasp goes no higher than 0.55 of the vessel's height (a 12 cm pot: 6.6 cm)
+    # only the upper spoke kept: the grasp goes no higher than 0.45 of the vessel's height (a 12 cm pot: 5.4 cm)
     part = upper
     assert _handle_grip_height(part, part[:, 0]) > 0.08
-    assert abs(_handle_grip_height(part, part[:, 0], floor=0.0, top=0.12) - 0.066) < 1e-9
+    assert abs(_handle_grip_height(part, part[:, 0], floor=0.0, top=0.12) - 0.054) < 1e-9
 
 
 def test_the_opposite_pair_is_read_with_at_most_one_smaller_part_beside_it() -> None:
