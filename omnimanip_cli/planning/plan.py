@@ -358,9 +358,11 @@ class Planner:
         return problem
 
     def _choose_target(self, stage: StageTask, problem: PoseProblem, warm: np.ndarray | None,
-                       path_of: Callable[[np.ndarray], list[np.ndarray]], state: _State) -> PoseSolution:
+                       path_of: Callable[[np.ndarray], list[np.ndarray]], state: _State
+                       ) -> tuple[PoseSolution, np.ndarray]:
         """The best solution that meets the constraint and whose path (``path_of``: the poses the stage goes
-        through from the current TCP pose to the target and on) IK follows without a joint jump."""
+        through from the current TCP pose to the target and on) IK follows without a joint jump, and the joint
+        angles at the path's end (the IK branch the arm will be on there)."""
         if self.on_problem is not None:
             self.on_problem(stage, problem, warm)
         tried: list[np.ndarray] = []
@@ -377,8 +379,9 @@ class Planner:
                 if any(np.abs(s.T_world_tcp - t).max() < 1e-3 for t in tried):
                     continue  # starts that converged to the same pose
                 tried.append(s.T_world_tcp)
-                if self.reach.path(path_of(s.T_world_tcp), state.q, T_from=state.T, steps=6) is not None:
-                    return s
+                q_end = self.reach.path(path_of(s.T_world_tcp), state.q, T_from=state.T, steps=6)
+                if q_end is not None:
+                    return s, q_end
         assert best is not None
         raise PlanFailed(stage.index, f"{stage.action}: unreachable target: IK follows the path to none of the "
                          f"{len(tried)} distinct poses that meet the constraint (best at "
@@ -430,20 +433,18 @@ class Planner:
                 return [*self._transport_poses(state.T, T_start, carry), *tilt[::4], tilt[-1]]
             return [*self._transport_poses(state.T, pre_of(T), carry), T]
 
-        sol = self._choose_target(stage, problem, warm, path_of, state)
+        sol, q_end = self._choose_target(stage, problem, warm, path_of, state)
         T = sol.T_world_tcp
         gripper = "keep"
         if stage.action == "lift":
             self._free(state, [T], "transport", stage.index, m.lift_speed, exclude=(held.object,))
             self._hold(state, "hold", stage.index, m.hold)
         elif stage.action in ("place", "fit", "insert"):
-            # the joints at the target along the path _choose_target checked: the IK branch the arm will be on
-            q_at = self.reach.path(path_of(T), state.q, T_from=state.T, steps=6)
-            q_at = state.q if q_at is None else q_at
             self._free(state, self._transport_poses(state.T, pre_of(T), carry), "transport", stage.index,
                        m.lift_speed, exclude=(held.object,))
             self._straight(state, [T], "target", stage.index, m.contact_speed)
-            deep = (self._insert_deeper(T, held, c.passive.object, v_up, q_at) if stage.action == "insert"
+            # path_of(T) ends at T: q_end is the arm's IK branch at the target
+            deep = (self._insert_deeper(T, held, c.passive.object, v_up, q_end) if stage.action == "insert"
                     else None)
             if deep is not None:
                 self._straight(state, [deep], "target", stage.index, m.contact_speed)
@@ -451,7 +452,7 @@ class Planner:
             self._hold(state, "hold", stage.index, 0.2)
             self._hold(state, "release", stage.index, m.open_seconds,
                        gripper=opening_command(self._release_opening(T, held)))
-            self._straight(state, self._release_retreat(T, q_at, held.object), "retreat", stage.index,
+            self._straight(state, self._release_retreat(T, q_end, held.object), "retreat", stage.index,
                            m.approach_speed)
             state.held, gripper = None, "open"
         elif stage.action == "pour":
@@ -511,25 +512,28 @@ class Planner:
         without backing, then up; the first whose poses IK follows and whose open hand stays clear of the other
         objects. The plain way when none is (only a final retreat may then be cut short)."""
         m = self.config.motion
-        R = T[:3, :3]
-        x, z = R[:, 0], R[:, 2]
-        ways = [-z, (-z + x) / np.sqrt(2.0), (-z - x) / np.sqrt(2.0), x, -x]
-        hand = hand_points(MAX_OPENING, self.config.optimize.gripper_points)
-        q_target = self.reach.pose(T, q_near)
-        out: list[list[np.ndarray]] = []
-        for way in ways:
+
+        def way_out(way: np.ndarray) -> list[np.ndarray]:
             back = T.copy()
             back[:3, 3] += m.retreat * way
             up = back.copy()
             up[:3, 3] += m.retreat * UP
-            out.append([back, up])
-            if q_target is None:
-                break
-            plain = len(out) == 1  # the usual way out needs no clearance check: it backs out the way it came
-            clear = plain or float(self.scene.distance(apply(back, hand), released).min()) > 0.0
-            if clear and self.reach.path([back, up], q_target, T_from=T) is not None:
-                return [back, up]
-        return out[0]
+            return [back, up]
+
+        x, z = T[:3, 0], T[:3, 2]
+        plain = way_out(-z)
+        q_target = self.reach.pose(T, q_near)
+        if q_target is None:
+            return plain
+        if self.reach.path(plain, q_target, T_from=T) is not None:
+            return plain  # the usual way out needs no clearance check: it backs out the way it came
+        hand = hand_points(MAX_OPENING, self.config.optimize.gripper_points)
+        for way in [(-z + x) / np.sqrt(2.0), (-z - x) / np.sqrt(2.0), x, -x]:
+            poses = way_out(way)
+            if (float(self.scene.distance(apply(poses[0], hand), released).min()) > 0.0
+                    and self.reach.path(poses, q_target, T_from=T) is not None):
+                return poses
+        return plain
 
     def _release_opening(self, T: np.ndarray, held: Held) -> float:
         """The widest the hand may open at ``T`` to let go: the full stroke where the open hand stays clear of
@@ -629,7 +633,7 @@ class Planner:
         def path_of(T: np.ndarray) -> list[np.ndarray]:
             return [_pre_contact(T, motion, m.pre_contact), T, *motion_waypoints(motion, T, False, 0.03, 15.0)[1:]]
 
-        sol = self._choose_target(stage, problem, None, path_of, state)
+        sol, _ = self._choose_target(stage, problem, None, path_of, state)
         T = sol.T_world_tcp
         path = motion_waypoints(motion, T, False, m.line_step, m.arc_step_deg)
         pre = _pre_contact(T, motion, m.pre_contact)
