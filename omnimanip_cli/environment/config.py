@@ -18,7 +18,9 @@ class TrackingConfig(_Section):
                            "observes every camera)")
     max_width: int = Field(320, ge=32, description="depth images are subsampled to at most this width")
     voxel: float = Field(0.004, gt=0, description="voxel size of the observed cloud, m")
-    model_points: int = Field(1500, ge=50, description="surface samples of each object's mesh")
+    model_points: int = Field(1500, ge=50, description="surface samples of each object's mesh (at least)")
+    model_spacing: float | None = Field(0.005, gt=0, description="more samples on a large mesh, to keep them about "
+                                        "this far apart, m (null: model_points on every mesh)")
     crop_margin: float = Field(0.03, ge=0, description="observed points this far outside an object's predicted "
                                "box are ignored, m")
     correspondence: list[float] = Field([0.02, 0.01, 0.006], min_length=1, description="ICP passes: the "
@@ -103,9 +105,13 @@ class ExecuteConfig(_Section):
                                        "this share of its first fit's inliers re-targets (a partly hidden one "
                                        "slides along what is left of it)")
     correction_speed: float = Field(0.15, gt=0, description="a re-target is blended in at this speed, m/s")
-    in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked farther than this from its "
-                                     "grasp is a tracking error, not a slip (a slip that far drops it), m")
-    in_hand_max_turn_deg: float = Field(30.0, gt=0, description="the same for rotation, degrees")
+    in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked with the point the pads "
+                                     "gripped farther than this from them is a tracking error, not a slip (a slip "
+                                     "that far drops it), m")
+    in_hand_max_swing_deg: float = Field(60.0, gt=0, description="the same for its rotation about the fingers' "
+                                         "closing axis, degrees (a teapot held by its handle swung 30-48 degrees "
+                                         "about it under its own weight)")
+    in_hand_max_turn_deg: float = Field(30.0, gt=0, description="the same for the rest of its rotation, degrees")
     in_hand_min_gain: float | None = Field(0.15, ge=0, le=1, description="a held object whose mesh ICP pins "
                                            "down poorly (in_hand_gate_conditioning) takes its tracked pose in the "
                                            "hand only when it fits this much better (share of points within the "

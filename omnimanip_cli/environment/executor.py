@@ -37,7 +37,7 @@ from omnimanip_cli.artifacts.models import PlanStep, StageOutcome
 from omnimanip_cli.artifacts.trajectory import PHASES
 from omnimanip_cli.environment.config import ExecuteConfig
 from omnimanip_cli.environment.episode import EpisodeLog, ExecutionPlan
-from omnimanip_cli.environment.hand import hand_boxes
+from omnimanip_cli.environment.hand import grasp_change, hand_boxes
 from omnimanip_cli.environment.protocol import Environment, EnvironmentError_, Observation
 from omnimanip_cli.geometry.transforms import (
     apply,
@@ -172,8 +172,9 @@ class Executor:
         self._rejected = 0  # in-hand measurements found implausible
         self._tracker = None
         if self.closed_loop and plan.objects:
-            models = {k: object_model(k, o.vertices, o.faces, o.symmetry, self.config.tracking.model_points)
-                      for k, o in plan.objects.items()}
+            tracking = self.config.tracking
+            models = {k: object_model(k, o.vertices, o.faces, o.symmetry, tracking.model_points,
+                                      spacing=tracking.model_spacing) for k, o in plan.objects.items()}
             self._tracker = PoseTracker(models, self._planned, self.config.tracking, plane=plan.plane)
         # held objects whose in-hand pose the fit gate guards (ICP pins their pose down poorly)
         self._gated: set[str] = set() if self._tracker is None or self.config.in_hand_min_gain is None else {
@@ -478,15 +479,17 @@ class Executor:
             or r.fitness >= r.prior_fitness + gain
 
     def _update_in_hand(self, measured: np.ndarray | None, T_tcp: np.ndarray) -> None:
-        """The held object's pose in the hand from a tracked pose, unless it is implausible: a grasp does not
-        move by more than ``in_hand_max_shift`` / ``in_hand_max_turn_deg`` without the fingers closing."""
+        """The held object's pose in the hand from a tracked pose, unless it is implausible: without the fingers
+        closing, a grasp does not slide by more than ``in_hand_max_shift``, swing about the closing axis by more than
+        ``in_hand_max_swing_deg`` or turn otherwise by more than ``in_hand_max_turn_deg``."""
         held, cfg = self._held, self.config
         assert held is not None
         if self._in_hand is not None and measured is not None:
             A = invert(T_tcp) @ measured
             grasp = self._in_hand_reference if self._in_hand_grasp is None else self._in_hand_grasp
-            shift, turn = pose_change(A, grasp) if grasp is not None else (0.0, 0.0)
-            if shift <= cfg.in_hand_max_shift and turn <= cfg.in_hand_max_turn_deg:
+            slide, swing, turn = grasp_change(A, grasp) if grasp is not None else (0.0, 0.0, 0.0)
+            if slide <= cfg.in_hand_max_shift and swing <= cfg.in_hand_max_swing_deg \
+                    and turn <= cfg.in_hand_max_turn_deg:
                 self._in_hand = interpolate(self._in_hand, A, cfg.tracking.smoothing)
             else:
                 self._rejected += 1

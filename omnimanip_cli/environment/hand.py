@@ -1,4 +1,5 @@
-"""Where the robot's own hand is, so the tracker ignores the depth points it sees of it.
+"""The robot's hand: where it is, so the tracker ignores the depth points it sees of it; how a held object has
+moved in it.
 
 The Panda hand's boxes (robot.hand: palm, finger cores, pads at the current opening, in the TCP frame)
 placed at the TCP pose, grown by a few millimetres for depth noise, but never inwards from the
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from omnimanip_cli.geometry.transforms import pose
+from omnimanip_cli.geometry.transforms import axis_angle, invert, pose, quat_from_matrix, rotation_angle
 from omnimanip_cli.perception.tracking import ExclusionBox
 from omnimanip_cli.robot.hand import hand_boxes as tcp_frame_boxes
 
@@ -31,3 +32,19 @@ def hand_boxes(T_world_tcp: np.ndarray, opening: float) -> list[ExclusionBox]:
         out.append(ExclusionBox(T @ pose(np.eye(3), centre), half))
     out.append(ExclusionBox(T @ pose(np.eye(3), WRIST_CENTRE), WRIST_HALF))
     return out
+
+
+def grasp_change(T_tcp_object: np.ndarray, T_tcp_grasp: np.ndarray) -> tuple[float, float, float]:
+    """How a held object has moved in the hand since the grasp, both as T_tcp_object: (slide, swing, turn). slide:
+    how far the object's point that was between the pads at the grasp now is from there, m; swing: its rotation
+    about the fingers' closing axis (TCP y), degrees; turn: the rest of its rotation, degrees. Pads pinch: they
+    hold a slide and a turn far more firmly than a swing (a teapot held by its handle swung 30-48 degrees about
+    that axis under its own weight, pour_tea 10123-10142)."""
+    A, G = np.asarray(T_tcp_object, float), np.asarray(T_tcp_grasp, float)
+    gripped = invert(G)[:3, 3]  # the TCP origin in the object's frame at the grasp
+    slide = float(np.linalg.norm(A[:3, :3] @ gripped + A[:3, 3]))
+    R = A[:3, :3] @ G[:3, :3].T  # the object's rotation since the grasp, in the TCP frame
+    w, _, y, _ = quat_from_matrix(R)
+    swing = 2.0 * float(np.arctan2(y, w))  # the twist about TCP y (swing-twist decomposition)
+    turn = float(np.degrees(rotation_angle(R, axis_angle(np.array([0.0, 1.0, 0.0]), swing))))
+    return slide, abs(float(np.degrees(swing))), turn

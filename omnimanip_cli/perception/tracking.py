@@ -10,7 +10,8 @@ caller excludes (the robot's own hand), and for each object:
    correspondence distance, and crops again around the new estimate while it keeps moving;
 3. when too few cropped points fit the mesh (the object jumped, or was pushed), searches around the
    last pose, in the support plane: the model shifted over a grid of rings out to ``recover_radius``
-   is scored by the observed points on its surface, the best few seed an ICP, the fit with the most
+   is scored by the observed points near its surface (all shifts at once, by lookups in a voxel grid of
+   the space near the model's surface), the best few distinct places seed an ICP, the fit with the most
    inliers wins (not for a held object: it is where the hand is).
 
 An object resting on the support plane (every object not in ``held``) is tracked in the plane: its
@@ -39,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import open3d as o3d
 import trimesh
+from scipy.ndimage import distance_transform_edt
 from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.config import TrackingConfig
@@ -64,6 +66,43 @@ class ObjectModel:
         self.tree = cKDTree(self.points)
         self.lo = self.points.min(axis=0)
         self.hi = self.points.max(axis=0)
+        self._grids: dict[tuple[float, float], SurfaceGrid] = {}
+
+    def surface_grid(self, cell: float, radius: float) -> SurfaceGrid:
+        """The cells (of side ``cell``) whose centres lie within ``radius`` of the surface samples, built once."""
+        key = (float(cell), float(radius))
+        if key not in self._grids:
+            self._grids[key] = SurfaceGrid.around(self.points, cell, radius)
+        return self._grids[key]
+
+
+@dataclass
+class SurfaceGrid:
+    """A boolean voxel grid, in the canonical frame, of the space near an object's surface: counting the points
+    near a shifted model costs one lookup per point instead of a tree search."""
+
+    origin: np.ndarray  # canonical coordinates of cell (0, 0, 0)'s corner
+    cell: float
+    occupied: np.ndarray  # (X, Y, Z) bool
+
+    @classmethod
+    def around(cls, points: np.ndarray, cell: float, radius: float) -> SurfaceGrid:
+        """Cells whose centres lie within ``radius`` of a cell holding a sample (so within about ``radius`` of the
+        sample itself, give or take half a cell's diagonal)."""
+        pad = int(np.ceil(radius / cell)) + 1
+        origin = points.min(axis=0) - pad * cell
+        shape = np.floor((points.max(axis=0) - origin) / cell).astype(int) + pad + 1
+        holds = np.zeros(shape, bool)
+        holds[tuple(np.floor((points - origin) / cell).astype(int).T)] = True
+        return cls(origin, float(cell), distance_transform_edt(~holds) * cell <= radius)
+
+    def contains(self, local: np.ndarray) -> np.ndarray:
+        """Which canonical-frame points (any leading shape, last axis 3) fall in a near cell."""
+        idx = np.floor((local - self.origin) / self.cell).astype(int)
+        ok = np.all((idx >= 0) & (idx < self.occupied.shape), axis=-1)
+        out = np.zeros(ok.shape, bool)
+        out[ok] = self.occupied[tuple(idx[ok].T)]
+        return out
 
 
 def icp_conditioning(model: ObjectModel) -> float:
@@ -79,11 +118,15 @@ def icp_conditioning(model: ObjectModel) -> float:
 
 
 def object_model(name: str, vertices: np.ndarray, faces: np.ndarray, symmetry: str = "none",
-                 samples: int = 1500, seed: int = 0) -> ObjectModel:
-    """Surface samples of a canonical-frame mesh (evenly spread, with the faces' outward normals)."""
+                 samples: int = 1500, seed: int = 0, spacing: float | None = None) -> ObjectModel:
+    """Surface samples of a canonical-frame mesh (evenly spread, with the faces' outward normals): ``samples``, or
+    more where a large surface needs them to keep neighbouring samples about ``spacing`` apart (a fit's inliers
+    are counted by the distance to the nearest sample, so sparse samples count points on the surface as off it)."""
     mesh = trimesh.Trimesh(np.asarray(vertices, float), np.asarray(faces, np.int64), process=False)
     if len(mesh.faces) == 0:
         raise ValueError(f"{name}: the mesh has no faces to track")
+    if spacing is not None:
+        samples = max(samples, int(np.ceil(float(mesh.area) / spacing ** 2)))
     points, face_index = trimesh.sample.sample_surface_even(mesh, samples, seed=seed)
     if len(points) < samples // 2:  # even sampling may return fewer; top up with plain sampling
         more, more_index = trimesh.sample.sample_surface(mesh, samples - len(points), seed=seed)
@@ -188,11 +231,19 @@ class PoseTracker:
         self.seconds = 0.0
         self._offset: dict[str, np.ndarray] = {}  # fitted frame = reported frame @ offset, from the first fit
         self._anchor_points: dict[str, float] = {}  # inlier points of the first fit (the object unoccluded)
-        self._targets = {}
+        # ICP aligns to at most model_points samples (open3d builds a search tree of its target at every call;
+        # point-to-plane needs no dense target); inliers are counted against all of them (``_scored``)
+        self._targets: dict[str, o3d.geometry.PointCloud] = {}
+        self._aligners: dict[str, ObjectModel] = {}  # the same samples, for the translation-only alignment
         for name, m in models.items():
-            pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(m.points))
-            pc.normals = o3d.utility.Vector3dVector(m.normals)
+            keep = np.arange(len(m.points))
+            if len(keep) > config.model_points:
+                keep = np.sort(np.random.default_rng(0).choice(len(keep), config.model_points, replace=False))
+            pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(m.points[keep]))
+            pc.normals = o3d.utility.Vector3dVector(m.normals[keep])
             self._targets[name] = pc
+            self._aligners[name] = m if len(keep) == len(m.points) else \
+                ObjectModel(name, m.points[keep], m.normals[keep], m.symmetry)
 
     @property
     def hz_per_object(self) -> float | None:
@@ -251,9 +302,8 @@ class PoseTracker:
         if len(sel) == 0:
             return sel
         sel = sel[voxel_downsample(sel, self.config.voxel)]
-        local = _to_local(sel, T)
-        mine, _ = m.tree.query(local)
         keep = np.ones(len(sel), bool)
+        mine = np.full(len(sel), np.nan)  # distance to this model, for the points near another one only
         for other, om in self.models.items():
             if other == name:
                 continue
@@ -261,9 +311,12 @@ class PoseTracker:
             near = _inside(sel, To, om.lo - 0.02, om.hi + 0.02)
             if not near.any():
                 continue
-            theirs, _ = om.tree.query(_to_local(sel[near], To))
             idx = np.flatnonzero(near)
-            keep[idx[theirs < mine[near]]] = False
+            todo = idx[np.isnan(mine[idx])]
+            if len(todo):
+                mine[todo] = m.tree.query(_to_local(sel[todo], T))[0]
+            theirs, _ = om.tree.query(_to_local(sel[idx], To))
+            keep[idx[theirs < mine[idx]]] = False
         sel = sel[keep]
         if len(sel) > self.config.max_points:  # seeded: the same cloud gives the same subset
             sel = sel[np.random.default_rng(len(sel)).choice(len(sel), self.config.max_points, replace=False)]
@@ -274,7 +327,7 @@ class PoseTracker:
         """Point-to-plane alignment by translation only: a large shift seen by full ICP on a mostly round
         object turns it about its axis (a cylinder's rotation is free), after which a small feature
         (a handle) can no longer pull it back."""
-        m = self.models[name]
+        m = self._aligners[name]
         T = T_init.copy()
         for _ in range(steps):
             local = _to_local(points, T)
@@ -298,7 +351,6 @@ class PoseTracker:
         source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
         T_world = self._translate(name, points, T_init, planar)
         criteria = _REG.ICPConvergenceCriteria(max_iteration=cfg.iterations)
-        result = None
         for dist in cfg.correspondence:
             est = _REG.TransformationEstimationPointToPlane(_REG.TukeyLoss(k=dist))
             # ICP maps the observed world points into the canonical frame
@@ -306,10 +358,18 @@ class PoseTracker:
             T_world = invert(np.asarray(result.transformation))
             if planar:
                 T_world = _in_plane(T_world, T_init, self.plane[0])  # type: ignore[index]
-        assert result is not None
-        if planar:  # the fit of the projected pose
-            result = _REG.evaluate_registration(source, self._targets[name], cfg.correspondence[-1], invert(T_world))
-        return T_world, float(result.fitness), float(result.inlier_rmse)
+        fitness, rmse = self._scored(name, points, T_world)  # (the projected pose's, against every sample)
+        return T_world, fitness, rmse
+
+    def _scored(self, name: str, points: np.ndarray, T_world: np.ndarray) -> tuple[float, float]:
+        """The share of ``points`` within the finest correspondence distance of the model at ``T_world`` (fitness),
+        and their RMS distance."""
+        if len(points) == 0:
+            return 0.0, np.inf
+        limit = self.config.correspondence[-1]
+        d, _ = self.models[name].tree.query(_to_local(points, T_world), distance_upper_bound=limit)
+        inliers = d[d < limit]
+        return len(inliers) / len(points), float(np.sqrt(np.mean(inliers ** 2))) if len(inliers) else np.inf
 
     def _fit(self, name: str, points: np.ndarray, T_start: np.ndarray, priors: dict[str, np.ndarray],
              planar: bool) -> tuple[np.ndarray, int, float, float]:
@@ -349,18 +409,27 @@ class PoseTracker:
         for k in range(1, int(cfg.recover_radius / step) + 1):
             n = 8 * k
             shifts += [k * step * (np.cos(a) * u + np.sin(a) * v) for a in np.arange(n) * 2 * np.pi / n]
-        scored = []
-        for shift in shifts:
-            T = prior.copy()
-            T[:3, 3] += shift
-            inside = near[_inside(near, T, m.lo - 0.01, m.hi + 0.01)]
-            if len(inside) < cfg.min_points // 2:
-                continue
-            d, _ = m.tree.query(_to_local(inside, T))
-            scored.append((int(np.sum(d < 2 * cfg.voxel)), T))
-        scored.sort(key=lambda x: -x[0])
+        # every shifted copy scored at once, in the prior's canonical frame: a world shift s moves the model's
+        # points by R^T s there, so the observed points are compared at local - R^T s
+        R = prior[:3, :3]
+        local = _to_local(near, prior)
+        local = local[np.all((local >= m.lo - 0.01 - cfg.recover_radius) & (local <= m.hi + 0.01 + cfg.recover_radius),
+                             axis=1)]
+        moved = local[None, :, :] - (np.asarray(shifts) @ R)[:, None, :]  # (S, N, 3)
+        inside = np.all((moved >= m.lo - 0.01) & (moved <= m.hi + 0.01), axis=-1)
+        on_surface = m.surface_grid(cfg.voxel, 2 * cfg.voxel).contains(moved) & inside
+        counts, scores = inside.sum(axis=1), on_surface.sum(axis=1)
+        order = [i for i in np.argsort(-scores, kind="stable") if counts[i] >= cfg.min_points // 2]
+        seeds: list[int] = []
+        for i in order:  # distinct places: neighbours on the grid would converge to one fit
+            if len(seeds) == cfg.recover_clusters:
+                break
+            if all(np.linalg.norm(shifts[i] - shifts[j]) > 1.5 * step for j in seeds):
+                seeds.append(int(i))
         found = []
-        for _, T0 in scored[:cfg.recover_clusters]:
+        for i in seeds:
+            T0 = prior.copy()
+            T0[:3, 3] += shifts[i]
             T, used, fitness, rmse = self._fit(name, points, T0, priors, planar)
             if used >= cfg.min_points and fitness >= cfg.min_fitness:
                 found.append((T, used, fitness, rmse))
@@ -375,7 +444,7 @@ class PoseTracker:
         # a held object is where the hand is (its prediction): searching the table for it makes no sense
         if (used < cfg.min_points or fitness < cfg.min_fitness) and cfg.recover_radius > 0 and planar:
             found = self._recover(name, points, prior, priors, planar)
-            if found is not None and found[2] >= cfg.min_fitness and found[2] * found[1] > fitness * used:
+            if found is not None and found[2] * found[1] > fitness * used:
                 T, used, fitness, rmse = found
                 recovered = True
         seen = used >= cfg.min_points and fitness >= cfg.min_fitness
@@ -394,8 +463,4 @@ class PoseTracker:
         """Share of the points cropped around pose ``T`` within the finest correspondence distance of the model
         there: how well ``T`` explains what is seen."""
         own = self._own_points(name, points, T, priors, self.config.crop_margin)
-        if len(own) == 0:
-            return 0.0
-        source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(own))
-        result = _REG.evaluate_registration(source, self._targets[name], self.config.correspondence[-1], invert(T))
-        return float(result.fitness)
+        return self._scored(name, own, T)[0]

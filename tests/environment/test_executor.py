@@ -188,3 +188,22 @@ def test_a_held_pose_that_fits_no_better_than_the_prediction_is_no_slip() -> Non
     assert executor._explains_better(slipped)
     assert executor._explains_better(resting)
     assert not Executor(FakeEnvironment(), pick_and_place_plan(objects=objects), config(in_hand_min_gain=None))._gated
+
+
+@pytest.mark.parametrize("axis, taken", [((0.0, 1.0, 0.0), True), ((1.0, 0.0, 0.0), False)])
+def test_a_held_object_may_swing_about_the_closing_axis_but_not_turn_as_far_otherwise(
+        axis: tuple[float, float, float], taken: bool) -> None:
+    """A 40-degree swing about TCP y at the pads is what a pinched handle does under load; 40 degrees about x
+    is beyond what pads let an object turn: a tracking error."""
+    from omnimanip_cli.geometry.transforms import rotate_about_line
+
+    objects = {"block": spec("block", block_mesh(), pose(np.eye(3), (0.5, 0.0, 0.0)))}
+    executor = Executor(FakeEnvironment(), pick_and_place_plan(objects=objects), config())
+    grasp = pose(np.eye(3), (0.0, 0.0, 0.06))  # T_tcp_object: the block's origin 6 cm beyond the pads
+    executor._held = "block"
+    executor._in_hand = executor._in_hand_reference = executor._in_hand_grasp = grasp.copy()
+    T_tcp = pose(np.eye(3), (0.5, 0.0, 0.3))
+    moved = rotate_about_line(grasp, np.zeros(3), np.array(axis), np.radians(40.0))
+    executor._update_in_hand(T_tcp @ moved, T_tcp)
+    assert executor._rejected == (0 if taken else 1)
+    assert np.allclose(executor._in_hand, grasp) != taken

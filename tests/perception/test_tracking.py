@@ -172,3 +172,51 @@ def test_icp_conditioning_is_low_for_a_surface_of_revolution_and_broken_by_a_han
         ("pot", trimesh.util.concatenate([cylinder(0.05, 0.1), handle]))]}
     assert values["stem"] < 0.01 and values["can"] < 0.01, values  # roll about the axis moves nothing
     assert values["pot"] > 0.08 and values["block"] > 0.15, values
+
+
+def cabinet() -> trimesh.Trimesh:
+    """A box the size of the suite's cabinets: 0.41 m^2 of surface, 11 times a cup's."""
+    box = trimesh.creation.box(extents=[0.34, 0.27, 0.19])
+    box.apply_translation([0, 0, 0.095])
+    return box
+
+
+def test_a_large_mesh_gets_samples_for_its_area_and_a_small_one_the_default_count() -> None:
+    large, small = cabinet(), block()
+    dense = object_model("c", large.vertices, large.faces, samples=1500, spacing=0.005)
+    assert len(dense.points) >= 0.9 * large.area / 0.005 ** 2
+    assert len(object_model("c", large.vertices, large.faces, samples=1500).points) <= 1500
+    assert len(object_model("b", small.vertices, small.faces, samples=1500, spacing=0.005).points) <= 1500
+
+
+def test_a_large_object_at_rest_fits_as_well_as_a_small_one_and_is_tracked_when_pushed() -> None:
+    """Inliers are counted by the distance to the nearest sample: 1500 samples 16 mm apart on a cabinet counted
+    most points on its surface as off it (fitness 0.4 at its true pose), and the tracker searched for it."""
+    mesh = cabinet()
+    cfg = TrackingConfig()
+    T0 = pose(axis_angle([0, 0, 1], 0.3), [0.6, 0.0, 0.0])
+    tracker = PoseTracker({"c": object_model("c", mesh.vertices, mesh.faces, samples=cfg.model_points,
+                                              spacing=cfg.model_spacing)}, {"c": T0}, cfg, plane=PLANE)
+    first = tracker.update(render("track", [(mesh, T0)], EYES))["c"]
+    assert first.seen and first.fitness > 0.9, first
+    for T1 in (pose(axis_angle([0, 0, 1], 0.3 + np.radians(3)), [0.62, 0.01, 0.0]),  # a nudge: ICP
+               pose(axis_angle([0, 0, 1], 0.3), [0.6, 0.07, 0.0])):  # a 7 cm push: the recovery search
+        r = tracker.update(render("track", [(mesh, T1)], EYES))["c"]
+        dt, dr = errors(r.pose, T1)
+        assert r.seen and dt < 5.0 and dr < 3.0, (dt, dr, r)
+        tracker.set_pose("c", T0)
+
+
+def test_the_surface_grid_marks_the_space_near_the_samples() -> None:
+    from omnimanip_cli.perception.tracking import SurfaceGrid
+
+    mesh = mug()
+    model = object_model("mug", mesh.vertices, mesh.faces)
+    cell, radius = 0.004, 0.008
+    grid = SurfaceGrid.around(model.points, cell, radius)
+    probe = np.random.default_rng(3).uniform(model.lo - 0.03, model.hi + 0.03, (20000, 3))
+    d, _ = model.tree.query(probe)
+    near = grid.contains(probe)
+    slack = cell * np.sqrt(3)  # a point and a sample are each that far from their cells' centres at most
+    assert near[d < radius - slack].all() and not near[d > radius + slack].any()
+    assert grid.contains(probe.reshape(100, 200, 3)).shape == (100, 200)
