@@ -50,6 +50,7 @@ from omnimanip_cli.geometry.transforms import axis_angle, invert, rotation_betwe
 from omnimanip_cli.perception.pointcloud import voxel_downsample
 
 _REG = o3d.pipelines.registration
+NEAR_SLACK = 0.05  # m: how far a fit may move beyond its crop within one update, recrops included
 
 
 @dataclass
@@ -261,17 +262,20 @@ class PoseTracker:
         ICP starts (a held object moves with the hand); objects in ``held`` are tracked in 6D, the others
         on the support plane (when one is known). ``score_prediction``: held objects' results carry the
         prediction's fitness (``prior_fitness``)."""
+        names = [n for n in self.models if only is None or n in only]
+        if not names:
+            return {}
         t0 = time.perf_counter()
         cfg = self.config
-        points = observed_cloud(list(obs.cameras.values()), cfg.max_width)
+        reported = {n: np.asarray((predicted or {}).get(n, self.poses[n]), float) for n in self.models}
+        priors = {n: self._to_fit(n, T) for n, T in reported.items()}
+        points = self._near(observed_cloud(list(obs.cameras.values()), cfg.max_width), [priors[n] for n in names],
+                            names)
         if self.plane is not None and len(points):
             normal, offset = self.plane
             points = points[points @ normal + offset > cfg.plane_margin]
         for box in exclude or []:
             points = points[~_inside(points, box.T_world_box, -box.half_extents, box.half_extents)]
-        names = [n for n in self.models if only is None or n in only]
-        reported = {n: np.asarray((predicted or {}).get(n, self.poses[n]), float) for n in self.models}
-        priors = {n: self._to_fit(n, T) for n, T in reported.items()}
         results = {}
         for name in names:
             planar = self.plane is not None and name not in held
@@ -287,6 +291,26 @@ class PoseTracker:
         self.object_updates += len(names)
         self.seconds += time.perf_counter() - t0
         return results
+
+    def _near(self, points: np.ndarray, poses: list[np.ndarray], names: list[str]) -> np.ndarray:
+        """The points any step of this update may use (the rest of two cameras' views only costs time): per object,
+        its box at ``poses`` grown by the crop margin, the recovery search's shifts and a slack for the fits' own
+        moves, and the cube around the box's centre holding the recovery search's sphere."""
+        cfg = self.config
+        grow = cfg.crop_margin + cfg.recover_radius + NEAR_SLACK
+        keep = np.zeros(len(points), bool)
+        for name, T in zip(names, poses):
+            m = self.models[name]
+            corners = np.array([[x, y, z] for x in (m.lo[0], m.hi[0]) for y in (m.lo[1], m.hi[1])
+                                for z in (m.lo[2], m.hi[2])])
+            world = corners @ T[:3, :3].T + T[:3, 3]
+            lo, hi = world.min(axis=0) - grow, world.max(axis=0) + grow
+            if cfg.recover_radius > 0:
+                centre = T[:3, :3] @ (0.5 * (m.lo + m.hi)) + T[:3, 3]
+                reach = cfg.recover_radius + 0.5 * float(np.linalg.norm(m.hi - m.lo))  # as ``_recover`` has it
+                lo, hi = np.minimum(lo, centre - reach), np.maximum(hi, centre + reach)
+            keep |= np.all((points >= lo) & (points <= hi), axis=1)
+        return points[keep]
 
     def _to_fit(self, name: str, T: np.ndarray) -> np.ndarray:
         return T @ self._offset[name] if name in self._offset else T
