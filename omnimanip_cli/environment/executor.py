@@ -175,7 +175,7 @@ class Executor:
             tracking = self.config.tracking
             models = {k: object_model(k, o.vertices, o.faces, o.symmetry, tracking.model_points,
                                       spacing=tracking.model_spacing) for k, o in plan.objects.items()}
-            self._tracker = PoseTracker(models, self._planned, self.config.tracking, plane=plan.plane)
+            self._tracker = PoseTracker(models, self._planned, tracking, plane=plan.plane)
         # held objects whose in-hand pose the fit gate guards (ICP pins their pose down poorly)
         self._gated: set[str] = set() if self._tracker is None or self.config.in_hand_min_gain is None else {
             k for k, m in self._tracker.models.items() if icp_conditioning(m) < self.config.in_hand_gate_conditioning}

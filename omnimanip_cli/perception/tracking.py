@@ -297,20 +297,22 @@ class PoseTracker:
         its box at ``poses`` grown by the crop margin, the recovery search's shifts and a slack for the fits' own
         moves, and the cube around the box's centre holding the recovery search's sphere."""
         cfg = self.config
-        grow = cfg.crop_margin + cfg.recover_radius + NEAR_SLACK
         keep = np.zeros(len(points), bool)
         for name, T in zip(names, poses):
             m = self.models[name]
-            corners = np.array([[x, y, z] for x in (m.lo[0], m.hi[0]) for y in (m.lo[1], m.hi[1])
-                                for z in (m.lo[2], m.hi[2])])
-            world = corners @ T[:3, :3].T + T[:3, 3]
-            lo, hi = world.min(axis=0) - grow, world.max(axis=0) + grow
+            centre, reach = self._recovery_sphere(name, T)
+            # the box's world-aligned bounds: its half extents through |R|
+            half = np.abs(T[:3, :3]) @ (0.5 * (m.hi - m.lo)) + cfg.crop_margin + cfg.recover_radius + NEAR_SLACK
             if cfg.recover_radius > 0:
-                centre = T[:3, :3] @ (0.5 * (m.lo + m.hi)) + T[:3, 3]
-                reach = cfg.recover_radius + 0.5 * float(np.linalg.norm(m.hi - m.lo))  # as ``_recover`` has it
-                lo, hi = np.minimum(lo, centre - reach), np.maximum(hi, centre + reach)
-            keep |= np.all((points >= lo) & (points <= hi), axis=1)
+                half = np.maximum(half, reach)
+            keep |= np.all(np.abs(points - centre) <= half, axis=1)
         return points[keep]
+
+    def _recovery_sphere(self, name: str, T: np.ndarray) -> tuple[np.ndarray, float]:
+        """Centre (world) and radius of the ball ``_recover`` searches in for the object at fit pose ``T``."""
+        m = self.models[name]
+        centre = T[:3, :3] @ (0.5 * (m.lo + m.hi)) + T[:3, 3]
+        return centre, self.config.recover_radius + 0.5 * float(np.linalg.norm(m.hi - m.lo))
 
     def _to_fit(self, name: str, T: np.ndarray) -> np.ndarray:
         return T @ self._offset[name] if name in self._offset else T
@@ -422,8 +424,7 @@ class PoseTracker:
         u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
         u /= np.linalg.norm(u)
         v = np.cross(normal, u)
-        centre = prior[:3, :3] @ (0.5 * (m.lo + m.hi)) + prior[:3, 3]
-        reach = cfg.recover_radius + 0.5 * float(np.linalg.norm(m.hi - m.lo))
+        centre, reach = self._recovery_sphere(name, prior)
         near = points[np.linalg.norm(points - centre, axis=1) < reach]
         near = near[voxel_downsample(near, 2 * cfg.voxel)] if len(near) else near
         if len(near) < cfg.min_points:
