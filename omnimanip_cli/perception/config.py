@@ -40,6 +40,13 @@ class GeometricSegmentParams(_Section):
     join_fragments: bool = Field(True, description="pieces smaller than min_points join into one cluster where "
                                  "readings under min_height coloured unlike the table link them and their colours "
                                  "agree (a pen lying on the table breaks where its readings dip into the noise)")
+    join_collinear: bool = Field(True, description="a thin part lying on the table joins the part past its end "
+                                 "where the two make one thin line and readings coloured unlike the table link "
+                                 "them (a lying flower whose stem sank under min_height midway)")
+    collinear_thin_width: float = Field(0.02, gt=0, description="join_collinear: the thin part's most width and "
+                                        "height, m")
+    collinear_max_width: float = Field(0.05, gt=0, description="join_collinear: the two parts' most width together "
+                                       "across their common axis, m")
     max_extent: float = Field(0.6, gt=0, description="clusters larger than this (robot arm, background) are "
                               "skipped, m")
     workspace_min: list[float] | None = Field(None, description="optional world-frame box the objects stand "

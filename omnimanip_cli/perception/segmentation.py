@@ -253,6 +253,69 @@ def join_fragments(parts: list[np.ndarray], points: np.ndarray, bridge: np.ndarr
     return [p for k, p in enumerate(parts) if k not in joined] + out
 
 
+def _line(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """Centre, unit axis and the widths along and across it (4 standard deviations: about the full width of an
+    even spread) of points on the plane."""
+    centre = xy.mean(axis=0)
+    spread, axes = np.linalg.eigh(np.cov((xy - centre).T))
+    return centre, axes[:, -1], 4.0 * float(np.sqrt(max(spread[-1], 0.0))), 4.0 * float(np.sqrt(max(spread[0], 0.0)))
+
+
+def join_collinear(parts: list[np.ndarray], points: np.ndarray, xy: np.ndarray, heights: np.ndarray,
+                   bridge: np.ndarray, *, eps: float, min_points: int, thin_width: float,
+                   max_width: float) -> list[np.ndarray]:
+    """A thin part lying on the table joined to the part past its end, where the two together still make one
+    thin line and readings coloured unlike the table (``bridge``) link them across the gap.
+
+    A flower lying on the table keeps its head and the top of its stem above min_height; where the noise pulls a
+    stretch of its 1 cm stem under it, the rest of the stem becomes a part of its own (join_fragments builds it
+    from pieces) a couple of cm from the first, each too large to be a fragment and neither shaped like a flower.
+    Thin: no wider and no higher than ``thin_width``, at least three times longer than wide. Past its end: most
+    of the other part lies beyond the thin one's extreme along its axis (two pens side by side stay apart), within
+    2 ``eps``. One line: the two together no wider than ``max_width`` across their common axis (a holder or a bin
+    that a lying pen points at is wider). ``parts``, ``bridge``, ``xy`` (plane coordinates) and ``heights`` index
+    ``points``."""
+    parts = list(parts)
+    links = np.setdiff1d(np.flatnonzero(bridge), np.concatenate(parts)) if parts else np.zeros(0, np.int64)
+    if not len(links):
+        return parts
+    changed = True
+    while changed:
+        changed = False
+        for a in sorted(range(len(parts)), key=lambda k: len(parts[k])):
+            thin = parts[a]
+            if len(thin) < min_points or float(heights[thin].max()) > thin_width:
+                continue
+            centre, axis, length, width = _line(xy[thin])
+            if width > thin_width or length < 3.0 * width:
+                continue
+            along = (xy[thin] - centre) @ axis
+            tree = cKDTree(points[thin])
+            near = links[np.isfinite(tree.query(points[links], distance_upper_bound=2 * eps)[0])]
+            best, best_gap = None, 2 * eps
+            for b, other in enumerate(parts):
+                if b == a or len(other) < min_points:
+                    continue
+                gap = float(tree.query(points[other], distance_upper_bound=best_gap)[0].min())
+                if gap >= best_gap:
+                    continue
+                past = float(np.median((xy[other] - centre) @ axis))
+                if along.min() <= past <= along.max() or _line(xy[np.concatenate([thin, other])])[3] > max_width:
+                    continue
+                chain = np.concatenate([thin, other, near])
+                component = np.empty(len(chain), int)
+                for c, cl in enumerate(euclidean_clusters(points[chain], eps)):
+                    component[cl.indices] = c
+                if component[0] in component[len(thin):len(thin) + len(other)]:
+                    best, best_gap = b, gap
+            if best is not None:
+                merged = np.concatenate([parts[best], thin])
+                parts = [p for k, p in enumerate(parts) if k not in (a, best)] + [merged]
+                changed = True
+                break
+    return parts
+
+
 def nearest_cluster(points: np.ndarray, clusters: list[np.ndarray], within: float) -> int | None:
     """Index of the cluster closest to ``points`` if closer than ``within``."""
     best, best_d = None, within
@@ -449,6 +512,11 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     if params.join_fragments and table is not None:
         bridge = table.joins(cloud.colors, h, params.colour_min_height, params.min_height, ~inside | far[ds])
         parts = join_fragments(parts, pts, bridge, eps=params.cluster_eps, min_points=params.min_points)
+        if params.join_collinear:
+            T = plane.frame()
+            parts = join_collinear(parts, pts, (pts - T[:3, 3]) @ T[:3, :2], h, bridge, eps=params.cluster_eps,
+                                   min_points=params.min_points, thin_width=params.collinear_thin_width,
+                                   max_width=params.collinear_max_width)
     seen_free = surely_seen_through(frames, params.merge_margin)
     robot_idx = np.concatenate(robot) if robot else np.zeros(0, np.int64)
     robot_pts, robot_colors = pts[robot_idx], cloud.colors[robot_idx]

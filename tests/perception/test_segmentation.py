@@ -3,7 +3,7 @@ import pytest
 
 from omnimanip_cli.perception.config import GeometricSegmentParams
 from omnimanip_cli.perception.errors import NothingOnPlaneError
-from omnimanip_cli.perception.segmentation import attached_beside, join_fragments, segment_scene
+from omnimanip_cli.perception.segmentation import attached_beside, join_collinear, join_fragments, segment_scene
 from omnimanip_cli.perception.synthetic import SyntheticScene, render_views
 
 
@@ -269,3 +269,37 @@ def test_pieces_below_min_points_linked_by_readings_unlike_the_table_join() -> N
     # one piece left with its coloured readings under min_height counts them
     one = join_fragments([np.arange(20)], points[:48], np.arange(48) >= 40, eps=0.03, min_points=25)
     assert [len(p) for p in one] == [28]
+
+
+def _join_collinear(parts: list[np.ndarray], points: np.ndarray, bridge: np.ndarray) -> list[np.ndarray]:
+    return join_collinear(parts, points, points[:, :2], points[:, 2], bridge, eps=0.022, min_points=30,
+                          thin_width=0.02, max_width=0.05)
+
+
+def test_a_lying_flower_split_where_its_stem_sank_joins_across_the_gap() -> None:
+    rng = np.random.default_rng(1)
+    stem = rng.uniform((0.40, -0.005, 0.008), (0.50, 0.005, 0.011), (50, 3))  # the stem's end, 10 cm
+    gap = np.column_stack([np.linspace(0.505, 0.52, 6), np.zeros(6), np.full(6, 0.005)])  # read under min_height
+    head = np.concatenate([rng.uniform((0.525, -0.005, 0.008), (0.60, 0.005, 0.011), (60, 3)),  # stem top
+                           rng.uniform((0.60, -0.02, 0.0), (0.66, 0.02, 0.04), (150, 3))])  # the head
+    points = np.concatenate([stem, gap, head])
+    parts = [np.arange(50), np.arange(56, 266)]
+    bridge = np.zeros(len(points), bool)
+    bridge[50:56] = True  # coloured like the stem, not the table
+    joined = _join_collinear(parts, points, bridge)
+    assert [len(p) for p in joined] == [260]
+    # table-coloured readings in the gap link nothing
+    assert _join_collinear(parts, points, np.zeros(len(points), bool)) == parts
+
+
+def test_a_lying_pen_stays_apart_from_a_holder_past_its_end_and_from_a_pen_beside_it() -> None:
+    rng = np.random.default_rng(2)
+    pen = rng.uniform((0.40, -0.005, 0.008), (0.50, 0.005, 0.012), (50, 3))
+    gap = np.column_stack([np.linspace(0.505, 0.52, 6), np.zeros(6), np.full(6, 0.005)])
+    holder = rng.uniform((0.525, -0.035, 0.0), (0.595, 0.035, 0.12), (300, 3))  # round, 7 cm: too wide a line
+    beside = rng.uniform((0.40, 0.018, 0.008), (0.50, 0.028, 0.012), (50, 3))  # a second pen 2.3 cm aside
+    points = np.concatenate([pen, gap, holder, beside])
+    parts = [np.arange(50), np.arange(56, 356), np.arange(356, 406)]
+    bridge = np.zeros(len(points), bool)
+    bridge[50:56] = True
+    assert _join_collinear(parts, points, bridge) == parts
