@@ -17,6 +17,10 @@ class TrackingConfig(_Section):
     rate_hz: float = Field(5.0, gt=0, description="tracker updates per second of environment time (each one "
                            "observes every camera)")
     max_width: int = Field(320, ge=32, description="depth images are subsampled to at most this width")
+    object_pixels: int | None = Field(2000, ge=100, description="a camera in which the smallest tracked object's "
+                                      "box spans more pixels than this reads every n-th pixel of each row and "
+                                      "column, n bringing that box down to about this many (a cabinet filling the "
+                                      "view); null: every pixel up to max_width")
     voxel: float = Field(0.004, gt=0, description="voxel size of the observed cloud, m")
     model_points: int = Field(1500, ge=50, description="surface samples of each object's mesh (at least)")
     model_spacing: float | None = Field(0.005, gt=0, description="more samples on a large mesh, to keep them about "

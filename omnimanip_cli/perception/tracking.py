@@ -1,8 +1,9 @@
 """6D pose tracking of known objects from depth: point-to-plane ICP against each object's mesh.
 
 Each update takes one observation (every camera, the wrist camera included), back-projects the
-depth subsampled to about ``max_width`` pixels across, drops the support plane and regions the
-caller excludes (the robot's own hand), and for each object:
+depth subsampled to about ``max_width`` pixels across (sparser in a camera where even the smallest
+tracked object's box spans more than ``object_pixels``: a cabinet filling the view), drops the support
+plane and regions the caller excludes (the robot's own hand), and for each object:
 
 1. crops the cloud to the object's predicted box (plus a margin), keeps the points that lie closer
    to this object's surface than to any other tracked object's, voxel-downsamples them;
@@ -45,7 +46,7 @@ from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.config import TrackingConfig
 from omnimanip_cli.environment.protocol import CameraFrame, Observation
-from omnimanip_cli.geometry.camera import backproject_pixels
+from omnimanip_cli.geometry.camera import backproject_pixels, project
 from omnimanip_cli.geometry.transforms import axis_angle, invert, rotation_between
 from omnimanip_cli.perception.pointcloud import voxel_downsample
 
@@ -156,17 +157,44 @@ class TrackResult:
     prior_fitness: float | None = None  # a held object's prediction's fitness, when asked for
 
 
-def observed_cloud(frames: list[CameraFrame], max_width: int) -> np.ndarray:
-    """World points of every camera's depth, each image subsampled to at most ``max_width`` across."""
+def observed_cloud(frames: list[CameraFrame], max_width: int, strides: list[int] | None = None) -> np.ndarray:
+    """World points of every camera's depth, each image subsampled to at most ``max_width`` across, and at least
+    by its entry of ``strides``."""
     clouds = []
-    for f in frames:
-        s = max(1, int(np.ceil(f.width / max_width)))
+    for k, f in enumerate(frames):
+        s = max(1, int(np.ceil(f.width / max_width)), strides[k] if strides is not None else 1)
         K = np.asarray(f.K, float)
         K_sub = np.array([[K[0, 0] / s, 0, K[0, 2] / s], [0, K[1, 1] / s, K[1, 2] / s], [0, 0, 1]])
         cam, _ = backproject_pixels(np.asarray(f.depth)[::s, ::s], K_sub)
         T = np.asarray(f.T_world_cam, float)
         clouds.append(_rotate(cam, T[:3, :3]) + T[:3, 3])
     return np.concatenate(clouds) if clouds else np.zeros((0, 3))
+
+
+def box_pixels(frame: CameraFrame, T_world_box: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """Pixels of ``frame``'s image inside the rectangle bounding the box's projected corners (clipped to the
+    image): an upper bound on what the object covers there; 0 when the box is out of view, the whole image when
+    a corner lies behind the camera."""
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    uv, depth = project(_rotate(corners, T_world_box[:3, :3]) + T_world_box[:3, 3], frame.K, frame.T_world_cam)
+    if np.any(depth <= 0):
+        return float(frame.width * frame.height)
+    u0, v0 = np.clip(uv.min(axis=0), 0, [frame.width, frame.height])
+    u1, v1 = np.clip(uv.max(axis=0), 0, [frame.width, frame.height])
+    return float((u1 - u0) * (v1 - v0))
+
+
+def image_strides(frames: list[CameraFrame], boxes: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+                  object_pixels: int) -> list[int]:
+    """Per camera, the pixel stride that leaves the smallest tracked object in its view (``boxes``: pose, lower
+    and upper corner) about ``object_pixels`` readings: a cabinet filling the view gives tens of thousands where
+    the fit keeps a few hundred (``max_points``), and reading them all cost most of an update. 1 where no box is
+    in view or the smallest is small."""
+    out = []
+    for f in frames:
+        areas = [a for a in (box_pixels(f, *b) for b in boxes) if a > 0]
+        out.append(max(1, int(np.sqrt(min(areas) / object_pixels))) if areas else 1)
+    return out
 
 
 def _rotate(points: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -269,8 +297,10 @@ class PoseTracker:
         cfg = self.config
         reported = {n: np.asarray((predicted or {}).get(n, self.poses[n]), float) for n in self.models}
         priors = {n: self._to_fit(n, T) for n, T in reported.items()}
-        points = self._near(observed_cloud(list(obs.cameras.values()), cfg.max_width), [priors[n] for n in names],
-                            names)
+        frames = list(obs.cameras.values())
+        strides = None if cfg.object_pixels is None else image_strides(
+            frames, [(priors[n], self.models[n].lo, self.models[n].hi) for n in names], cfg.object_pixels)
+        points = self._near(observed_cloud(frames, cfg.max_width, strides), [priors[n] for n in names], names)
         if self.plane is not None and len(points):
             normal, offset = self.plane
             points = points[points @ normal + offset > cfg.plane_margin]

@@ -8,7 +8,7 @@ import trimesh
 
 from omnimanip_cli.environment.config import TrackingConfig
 from omnimanip_cli.geometry.transforms import axis_angle, pose, rotation_angle
-from omnimanip_cli.perception.tracking import ExclusionBox, PoseTracker, object_model
+from omnimanip_cli.perception.tracking import ExclusionBox, PoseTracker, box_pixels, image_strides, object_model
 from tests.raycast import render
 
 
@@ -220,3 +220,22 @@ def test_the_surface_grid_marks_the_space_near_the_samples() -> None:
     slack = cell * np.sqrt(3)  # a point and a sample are each that far from their cells' centres at most
     assert near[d < radius - slack].all() and not near[d > radius + slack].any()
     assert grid.contains(probe.reshape(100, 200, 3)).shape == (100, 200)
+
+
+def test_a_camera_filled_by_every_tracked_object_reads_fewer_pixels_and_one_with_a_small_object_all() -> None:
+    frames = list(render("track", [], EYES).cameras.values())
+    T0 = pose(axis_angle([0, 0, 1], 0.3), [0.6, 0.0, 0.0])
+    large, small = object_model("c", cabinet().vertices, cabinet().faces), object_model("m", mug().vertices,
+                                                                                          mug().faces)
+    big_box, small_box = (T0, large.lo, large.hi), (T0, small.lo, small.hi)
+    area = box_pixels(frames[0], *big_box)
+    assert 2000 < area <= frames[0].width * frames[0].height
+    strides = image_strides(frames, [big_box], 2000)
+    assert strides[0] == int(np.sqrt(area / 2000)) >= 2
+    # the smallest object in view decides: a mug beside the cabinet keeps every pixel
+    assert image_strides(frames, [big_box, small_box], 2000) == [1, 1]
+    # a box behind a camera may cover it all; one out of view covers nothing and leaves the stride at 1
+    behind = (pose(np.eye(3), EYES[0] + (EYES[0] - np.array([0.5, 0.0, 0.03]))), large.lo, large.hi)
+    assert box_pixels(frames[0], *behind) == frames[0].width * frames[0].height
+    away = (pose(np.eye(3), [0.5, -1.5, 0.0]), small.lo, small.hi)  # in front, 45 degrees off its axis
+    assert box_pixels(frames[0], *away) == 0.0 and image_strides(frames, [away], 2000)[0] == 1
