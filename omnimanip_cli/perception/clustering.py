@@ -20,14 +20,21 @@ class Cluster:
     indices: np.ndarray  # indices into the clustered points
 
 
-def euclidean_clusters(points: np.ndarray, eps: float) -> list[Cluster]:
-    """Connected components of points closer than ``eps``, largest first (ties by lowest index)."""
+def cluster_labels(points: np.ndarray, eps: float) -> np.ndarray:
+    """Component label per point of the graph linking points closer than ``eps`` (labels in no set order)."""
     n = len(points)
     if n == 0:
-        return []
+        return np.zeros(0, np.int64)
     pairs = cKDTree(points).query_pairs(eps, output_type="ndarray")
     graph = coo_matrix((np.ones(len(pairs), np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
+    return connected_components(graph, directed=False)[1]
+
+
+def euclidean_clusters(points: np.ndarray, eps: float) -> list[Cluster]:
+    """Connected components of points closer than ``eps``, largest first (ties by lowest index)."""
+    if len(points) == 0:
+        return []
+    labels = cluster_labels(points, eps)
     order = np.argsort(labels, kind="stable")
     splits = np.flatnonzero(np.diff(labels[order])) + 1
     groups = [g for g in np.split(order, splits)]

@@ -10,6 +10,7 @@ from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.protocol import CameraFrame
 from omnimanip_cli.perception.clustering import (
+    cluster_labels,
     euclidean_clusters,
     gap_hidden,
     merge_through_unseen,
@@ -235,9 +236,7 @@ def join_fragments(parts: list[np.ndarray], points: np.ndarray, bridge: np.ndarr
     if large and len(links):
         links = links[~np.isfinite(cKDTree(points[np.concatenate(large)]).query(points[links],
                                                                                  distance_upper_bound=eps)[0])]
-    component = np.empty(len(frag) + len(links), int)
-    for c, cl in enumerate(euclidean_clusters(points[np.concatenate([frag, links])], eps)):
-        component[cl.indices] = c
+    component = cluster_labels(points[np.concatenate([frag, links])], eps)
     link_component = component[len(frag):]
     groups: dict[int, list[int]] = {}
     for k in small:
@@ -302,10 +301,7 @@ def join_collinear(parts: list[np.ndarray], points: np.ndarray, xy: np.ndarray, 
                 past = float(np.median((xy[other] - centre) @ axis))
                 if along.min() <= past <= along.max() or _line(xy[np.concatenate([thin, other])])[3] > max_width:
                     continue
-                chain = np.concatenate([thin, other, near])
-                component = np.empty(len(chain), int)
-                for c, cl in enumerate(euclidean_clusters(points[chain], eps)):
-                    component[cl.indices] = c
+                component = cluster_labels(points[np.concatenate([thin, other, near])], eps)
                 if component[0] in component[len(thin):len(thin) + len(other)]:
                     best, best_gap = b, gap
             if best is not None:

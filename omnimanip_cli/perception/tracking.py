@@ -186,10 +186,10 @@ def box_pixels(frame: CameraFrame, T_world_box: np.ndarray, lo: np.ndarray, hi: 
 
 def image_strides(frames: list[CameraFrame], boxes: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
                   object_pixels: int) -> list[int]:
-    """Per camera, the pixel stride that leaves the smallest tracked object in its view (``boxes``: pose, lower
-    and upper corner) about ``object_pixels`` readings: a cabinet filling the view gives tens of thousands where
-    the fit keeps a few hundred (``max_points``), and reading them all cost most of an update. 1 where no box is
-    in view or the smallest is small."""
+    """Per camera, the largest pixel stride that leaves the smallest tracked object in its view (``boxes``: pose,
+    lower and upper corner) at least ``object_pixels`` pixels of its box: a cabinet filling the view gives tens
+    of thousands where the fit keeps a few hundred (``max_points``), and reading them all cost most of an update.
+    1 where no box is in view or the smallest is small."""
     out = []
     for f in frames:
         areas = [a for a in (box_pixels(f, *b) for b in boxes) if a > 0]
