@@ -1,7 +1,8 @@
 """The observation folder: what `omnimanip init` and `omnimanip sim capture` write, and its checks.
 
 Layout: task.json, camera_<cam>.json (K, T_world_cam, width, height), rgb_<cam>.png, depth_<cam>.npz
-(key ``depth``, float32 metres; 0 or NaN = no reading).
+(key ``depth``, float32 metres; 0 or NaN = no reading); optional robot_depth_<cam>.npz (key ``depth``:
+the robot's own body alone rendered from its model at its joint state, 0 where no robot part lies).
 """
 
 from __future__ import annotations
@@ -59,6 +60,19 @@ def validate_depth(depth: np.ndarray, *, path: Path | None, field: str = "depth"
     return d
 
 
+def validate_robot_depth(robot_depth: np.ndarray, shape: tuple[int, ...], *, path: Path | None,
+                         field: str) -> np.ndarray:
+    """The robot's model depth: the camera's image size, finite, metres, 0 where no robot part lies."""
+    d = np.asarray(robot_depth)
+    if d.shape != tuple(shape):
+        raise BadInputError(path, f"robot depth is {d.shape[1] if d.ndim > 1 else '?'}x{d.shape[0]} but the "
+                            f"depth image is {shape[1]}x{shape[0]}", field=field)
+    if not np.issubdtype(d.dtype, np.floating) or not np.isfinite(d).all() or (d < 0).any():
+        raise BadInputError(path, "robot depth must be finite metres >= 0 (0 = no robot part on the ray)",
+                            field=field)
+    return d.astype(np.float32)
+
+
 def write_observation(run_dir: Path, obs: Observation, *, source: str = "capture") -> None:
     """Write RUN/observation/ after checking every camera; nothing is written when a check fails."""
     obs_dir = Path(run_dir) / "observation"
@@ -75,12 +89,17 @@ def write_observation(run_dir: Path, obs: Observation, *, source: str = "capture
             raise BadInputError(None, f"depth is {depth.shape[1]}x{depth.shape[0]} but RGB is "
                                 f"{rgb.shape[1]}x{rgb.shape[0]}", field=f"depth[{name}]")
         validate_camera_model(frame.K, frame.T_world_cam, path=None)
+        if frame.robot_depth is not None:
+            validate_robot_depth(frame.robot_depth, depth.shape, path=None, field=f"robot_depth[{name}]")
         checked.append((frame, depth))
     if not checked:
         raise BadInputError(None, "an observation needs at least one camera", field="cameras")
     for frame, depth in checked:
         write_png_atomic(obs_dir / f"rgb_{frame.name}.png", np.asarray(frame.rgb))
         write_npz_atomic(obs_dir / f"depth_{frame.name}.npz", depth=depth.astype(np.float32))
+        if frame.robot_depth is not None:
+            write_npz_atomic(obs_dir / f"robot_depth_{frame.name}.npz",
+                             depth=np.asarray(frame.robot_depth, np.float32))
         write_artifact(obs_dir / f"camera_{frame.name}.json", CameraArtifact(
             camera=frame.name, K=np.asarray(frame.K, float).tolist(),
             T_world_cam=np.asarray(frame.T_world_cam, float).tolist(),
@@ -111,7 +130,12 @@ def read_observation(run_dir: Path) -> Observation:
         if depth.shape != rgb.shape[:2]:
             raise BadInputError(depth_path, f"depth is {depth.shape[1]}x{depth.shape[0]} but RGB is "
                                 f"{rgb.shape[1]}x{rgb.shape[0]}", field="depth")
-        cameras[name] = CameraFrame(name=name, rgb=rgb, depth=depth, K=K, T_world_cam=T)
+        robot_path = obs_dir / f"robot_depth_{name}.npz"
+        robot_depth = None
+        if robot_path.is_file():  # optional: an environment with a robot model writes it
+            robot_depth = validate_robot_depth(read_npz(robot_path, "depth", ndim=2), depth.shape,
+                                               path=robot_path, field="depth")
+        cameras[name] = CameraFrame(name=name, rgb=rgb, depth=depth, K=K, T_world_cam=T, robot_depth=robot_depth)
     return Observation(instruction=task.instruction, cameras=cameras)
 
 

@@ -34,6 +34,11 @@ class CameraFrame:
     depth: np.ndarray  # (H, W) float32 metres along the optical axis; 0 = no reading
     K: np.ndarray  # (3, 3) intrinsics
     T_world_cam: np.ndarray  # (4, 4) camera pose in the world, OpenCV axes
+    # (H, W) float32 metres: the robot's own body alone as this camera would see it, from the robot's
+    # model at its sensed joint state (what a URDF self-filter renders); 0 where no part of the robot
+    # lies on the pixel's ray. None: the environment has no robot model, and the pipeline tells the
+    # robot apart from geometry alone.
+    robot_depth: np.ndarray | None = None
 
     @property
     def width(self) -> int:

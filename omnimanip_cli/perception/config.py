@@ -95,6 +95,15 @@ class GeometricSegmentParams(_Section):
                                  "flagged")
 
 
+class SelfFilterParams(_Section):
+    enabled: bool = Field(True, description="remove the readings on the robot's own body where the "
+                          "observation carries its model depth (robot_depth_<cam>.npz) before any backend")
+    tolerance: float = Field(0.02, ge=0, description="a reading this close to the robot's model depth is the "
+                             "robot, m (sensor noise and calibration error)")
+    window_px: int = Field(2, ge=0, description="compare against the model's depths within this many pixels "
+                           "(the silhouette's mixed readings)")
+
+
 class GroundedSamParams(_Section):
     grounding_dino_path: str | None = Field(None, description="local folder of a GroundingDINO checkpoint "
                                             "(transformers format)")
@@ -107,6 +116,7 @@ class GroundedSamParams(_Section):
 
 class SegmentConfig(_Section):
     backend: str = Field("geometric", description="geometric | oracle | grounded_sam")
+    self_filter: SelfFilterParams = SelfFilterParams()
     geometric: GeometricSegmentParams = GeometricSegmentParams()
     grounded_sam: GroundedSamParams = GroundedSamParams()
 

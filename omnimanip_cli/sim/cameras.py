@@ -128,13 +128,32 @@ class CameraRig:
         ids[seg[:, :, 1] != int(mujoco.mjtObj.mjOBJ_GEOM)] = -1
         return ids
 
-    def frame(self, data: mujoco.MjData, camera: str) -> CameraFrame:
+    def robot_depth(self, data: mujoco.MjData, camera: str, robot_geoms: np.ndarray) -> np.ndarray:
+        """Depth of the robot's geoms alone (``robot_geoms``: a bool per model geom), 0 elsewhere: what a
+        self-filter renders from the robot's model at its joint state, whatever stands in front."""
+        r = self.renderer
+        r.enable_depth_rendering()
+        try:
+            r.update_scene(data, camera=camera)
+            scene = r.scene
+            for i in range(scene.ngeom):
+                g = scene.geoms[i]
+                if not (g.objtype == int(mujoco.mjtObj.mjOBJ_GEOM) and robot_geoms[g.objid]):
+                    g.pos[:] = (0.0, 0.0, -1e4)  # out of every view: the scene less everything but the robot
+            depth = np.asarray(r.render(), dtype=np.float32).copy()
+        finally:
+            r.disable_depth_rendering()
+        depth[depth >= 0.99 * self._far] = 0.0
+        return depth
+
+    def frame(self, data: mujoco.MjData, camera: str, robot_geoms: np.ndarray | None = None) -> CameraFrame:
         return CameraFrame(
             name=camera,
             rgb=self.rgb(data, camera),
             depth=self.depth(data, camera),
             K=self.K(camera),
             T_world_cam=camera_extrinsics(self.model, data, camera),
+            robot_depth=None if robot_geoms is None else self.robot_depth(data, camera, robot_geoms),
         )
 
     def close(self) -> None:

@@ -32,6 +32,15 @@ CONTROL_SUBSTEPS = 2  # physics steps (2 ms each) per control update
 SETTLE_SECONDS = 0.3  # objects come to rest before time 0
 
 
+def robot_geoms(model: mujoco.MjModel) -> np.ndarray:
+    """A bool per geom: part of the robot (its base body and everything hanging from it)."""
+    base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, robot.BASE_BODY)
+    mine = np.zeros(model.nbody, bool)
+    for b in range(model.nbody):  # a body's parent has a lower id
+        mine[b] = b == base or (b > 0 and mine[model.body_parentid[b]])
+    return mine[model.geom_bodyid]
+
+
 class SimEnvironment(Environment):
     """A seeded task scene with the Panda, a third-person and a wrist RGB-D camera."""
 
@@ -45,6 +54,7 @@ class SimEnvironment(Environment):
         distance: float = 1.05,
         azimuth_jitter_deg: float = 20.0,
         cameras: tuple[str, ...] = (THIRD_PERSON, WRIST),
+        robot_depth: bool = True,
     ) -> None:
         self.task: Task = get_task(task) if isinstance(task, str) else task
         if not 0.0 <= float(elevation) <= 90.0:
@@ -56,6 +66,9 @@ class SimEnvironment(Environment):
         self.image_size = check_image_size(image_size)
         self.azimuth_jitter_deg = float(azimuth_jitter_deg)
         self.camera_names = tuple(cameras)
+        # every observation carries the robot's model depth per camera (a self-filter's input); one
+        # more render per camera, so an episode's tracking may turn it off
+        self.robot_depth = bool(robot_depth)
         self.ik = TcpIK()
         self.seed: int | None = None
         self._model: mujoco.MjModel | None = None
@@ -101,6 +114,7 @@ class SimEnvironment(Environment):
         self._target = state.tcp_pose()
         self._gripper_command = 1.0
         self._labels = geom_labels(model, self._scene)
+        self._robot_geoms = robot_geoms(model)
         self.step(SETTLE_SECONDS)
         data.time = 0.0
 
@@ -112,7 +126,8 @@ class SimEnvironment(Environment):
     def observe(self) -> Observation:
         model, data = self._require()
         rig = self.rig
-        frames = {cam: rig.frame(data, cam) for cam in self.camera_names}
+        mine = self._robot_geoms if self.robot_depth else None
+        frames = {cam: rig.frame(data, cam, mine) for cam in self.camera_names}
         return Observation(instruction=self.task.instruction, cameras=frames, time=self.time,
                            extra={"task": self.task.id, "seed": self.seed})
 

@@ -69,8 +69,11 @@ def read_scene_record(path: Path) -> dict[str, Any]:
     return record
 
 
-def environment_from_scene(path: Path, *, image_size: tuple[int, int] | None = None) -> SimEnvironment:
-    """A SimEnvironment rebuilt at the captured scene's initial state (built, not yet rendered)."""
+def environment_from_scene(path: Path, *, image_size: tuple[int, int] | None = None,
+                           robot_depth: bool = False) -> SimEnvironment:
+    """A SimEnvironment rebuilt at the captured scene's initial state (built, not yet rendered).
+    ``robot_depth`` off by default: an episode's observations feed the tracker, which skips the robot by
+    its own rule, and one more render per camera would slow it."""
     record = read_scene_record(path)
     cam = record["camera"]
     env = SimEnvironment(
@@ -81,6 +84,7 @@ def environment_from_scene(path: Path, *, image_size: tuple[int, int] | None = N
         azimuth_jitter_deg=float(cam.get("azimuth_jitter_deg", 20.0)),
         image_size=tuple(image_size or record["image_size"]),  # type: ignore[arg-type]
         cameras=tuple(record.get("cameras", ("third_person", "wrist"))),
+        robot_depth=robot_depth,
     )
     env.build(int(record["seed"]))
     if _normalised(env.scene.params) != record["params"]:

@@ -2,11 +2,14 @@
 
 Backends (``segment.backend``): ``geometric`` (support plane + clustering of the fused cloud),
 ``oracle`` (the simulator's masks and names from RUN/sim/), ``grounded_sam`` (GroundingDINO + SAM).
+Before any backend, the readings on the robot's own body are removed where the observation carries the
+robot's model depth (``segment.self_filter``, ``perception.self_filter``).
 Writes instances.json, masks_<cam>.npz (key ``labels``), marked_<cam>.png and task_plan.json.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +22,11 @@ from omnimanip_cli.artifacts.store import read_artifact, write_artifact
 from omnimanip_cli.backends import get_backend, register
 from omnimanip_cli.environment.protocol import Observation
 from omnimanip_cli.errors import StageFailed
+from omnimanip_cli.perception.config import SelfFilterParams
 from omnimanip_cli.perception.errors import PerceptionError
 from omnimanip_cli.perception.masks import bbox_xyxy
 from omnimanip_cli.perception.segmentation import SceneSegmentation, segment_scene
+from omnimanip_cli.perception.self_filter import without_robot
 from omnimanip_cli.reasoning.decompose import plan_task
 from omnimanip_cli.reasoning.visual.marks import draw_set_of_marks, mark_color
 from omnimanip_cli.stages.base import Stage, StageContext
@@ -46,6 +51,14 @@ def grounded_sam_backend(ctx: StageContext, obs: Observation) -> SceneSegmentati
 
     return grounded_sam_segmentation(list(obs.cameras.values()), ctx.config.segment.grounded_sam,
                                      ctx.config.segment.geometric)
+
+
+def robot_filtered(obs: Observation, params: SelfFilterParams) -> Observation:
+    """The observation less the readings on the robot's body, where it carries the robot's model depth."""
+    if not params.enabled:
+        return obs
+    frames = without_robot(list(obs.cameras.values()), tolerance=params.tolerance, window_px=params.window_px)
+    return replace(obs, cameras={f.name: f for f in frames})
 
 
 def _round(v: np.ndarray, nd: int = 5) -> list[float]:
@@ -82,7 +95,7 @@ class SegmentStage(Stage):
     sections = ("segment", "reasoner")
 
     def run(self, ctx: StageContext) -> None:
-        obs = read_observation(ctx.run.root)
+        obs = robot_filtered(read_observation(ctx.run.root), ctx.config.segment.self_filter)
         backend = ctx.config.segment.backend
         ctx.progress(f"segment: {backend} backend on {len(obs.cameras)} camera(s)")
         try:

@@ -53,3 +53,33 @@ def test_read_checks_files(run_dir: Path) -> None:
     (run_dir / "observation" / "camera_front.json").unlink()
     with pytest.raises(BadInputError, match="camera_front.json: file not found"):
         read_observation(run_dir)
+
+
+def test_robot_depth_round_trip_and_optional(tmp_path: Path, observation: Observation) -> None:
+    frame = observation.cameras["front"]
+    assert read_observation(_written(tmp_path / "plain", observation)).cameras["front"].robot_depth is None
+    frame.robot_depth = np.zeros_like(frame.depth)
+    frame.robot_depth[:10, :10] = 0.4
+    back = read_observation(_written(tmp_path / "with", observation)).cameras["front"].robot_depth
+    assert back is not None and back.dtype == np.float32
+    np.testing.assert_array_equal(back, frame.robot_depth)
+
+
+def test_bad_robot_depth_names_field_and_file(tmp_path: Path, observation: Observation) -> None:
+    frame = observation.cameras["front"]
+    frame.robot_depth = np.zeros((3, 3), np.float32)
+    with pytest.raises(BadInputError, match=r"robot_depth\[front\].*robot depth is 3x3"):
+        write_observation(tmp_path / "r", observation)
+    assert not (tmp_path / "r").exists()
+    frame.robot_depth = np.zeros_like(frame.depth)
+    run = _written(tmp_path / "ok", observation)
+    bad = np.zeros_like(frame.depth)
+    bad[0, 0] = np.nan
+    np.savez(run / "observation" / "robot_depth_front.npz", depth=bad)
+    with pytest.raises(BadInputError, match=r"robot_depth_front.npz.*finite"):
+        read_observation(run)
+
+
+def _written(run: Path, observation: Observation) -> Path:
+    write_observation(run, observation)
+    return run

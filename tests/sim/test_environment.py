@@ -88,3 +88,31 @@ def test_same_seed_same_scene_and_azimuth_jitter_per_seed() -> None:
         azimuths.add(round(a.camera.azimuth_deg, 6))
         assert abs(a.camera.azimuth_deg) <= 20.0
     assert len(azimuths) == 4
+
+
+def test_robot_depth_shows_the_robot_alone(env: SimEnvironment) -> None:
+    from omnimanip_cli.sim.environment import robot_geoms
+
+    mine = robot_geoms(env.model)
+    assert 0 < mine.sum() < env.model.ngeom
+    obs = env.observe()
+    for cam, frame in obs.cameras.items():
+        assert frame.robot_depth is not None and frame.robot_depth.shape == frame.depth.shape
+        ids = env.rig.geom_ids(env.data, cam)
+        seen_robot = (ids >= 0) & mine[np.clip(ids, 0, None)]
+        # where the robot is what the camera sees, its model depth is the reading
+        np.testing.assert_allclose(frame.robot_depth[seen_robot], frame.depth[seen_robot], atol=1e-4)
+        # a pixel showing the table or an object has no robot behind it, or the robot lies farther
+        other = (ids >= 0) & ~mine[np.clip(ids, 0, None)]
+        behind = frame.robot_depth[other]
+        assert ((behind == 0) | (behind > frame.depth[other])).all()
+    assert obs.cameras["wrist"].robot_depth.any()  # the wrist camera sees the fingers
+
+
+def test_robot_depth_can_be_left_out() -> None:
+    env = SimEnvironment("pick_cup_on_dish", image_size=(64, 64), robot_depth=False)
+    try:
+        frames = env.reset(0).cameras.values()
+        assert all(f.robot_depth is None for f in frames)
+    finally:
+        env.close()

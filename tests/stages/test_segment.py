@@ -70,3 +70,21 @@ def test_log_writes_masks_and_marks(tmp_path: Path) -> None:
     paths = recording_entity_paths(tmp_path / "rec.rrd")
     assert any(p.startswith("/segment/cam0/masks") for p in paths)
     assert any("/segment/instances/1" in p for p in paths)
+
+
+def test_readings_on_the_robot_model_are_no_instance(tmp_path: Path) -> None:
+    """An object whose pixels the robot's model depth covers (as if it were the arm) is filtered out
+    before segmentation; off, or without a model depth, it stays."""
+    from omnimanip_cli.perception.synthetic import demo_observation
+
+    obs, labels, _ = demo_observation(0)
+    first = min(int(v) for lab in labels.values() for v in np.unique(lab) if v > 0)
+    for name, frame in obs.cameras.items():
+        frame.robot_depth = np.where(labels[name] == first, frame.depth, 0.0).astype(np.float32)
+    write_observation(tmp_path / "run", obs)
+    run = RunDir(tmp_path / "run")
+    run_segment(run, tmp_path / "on")
+    off = RunConfig.model_validate({"segment": {"self_filter": {"enabled": False}}})
+    run_segment(run, tmp_path / "off", off)
+    counts = {k: len(read_artifact(tmp_path / k / "instances.json", InstancesArtifact).instances) for k in ("on", "off")}
+    assert counts == {"on": 2, "off": 3}
