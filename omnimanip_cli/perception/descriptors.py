@@ -145,7 +145,9 @@ def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, 
     None when no camera looked down into the top (:func:`top_observable`). With ``frames``, no cavity
     seen is a claim only when the middle of the top (``top_center``) lay in such a camera's image: one
     whose view ends halfway across the object sees the near rim, not the far inner wall; and, given the
-    top's narrower width (``opening``, m), only when that width spans MIN_OPENING_PX of its pixels.
+    top's narrower width (``opening``, m), only when that width spans MIN_OPENING_PX of its pixels and
+    so does the far inner wall an open top would show (the width times the tangent of the ray's descent:
+    a low camera sees too thin a band of it to tell).
 
     Only the cameras that look down into the top are asked: a level camera sees the outer wall
     alone, and its points would outvote the inner wall that a steep camera sees through the opening.
@@ -160,7 +162,7 @@ def cavity_seen(points: np.ndarray, viewpoints: np.ndarray, center: np.ndarray, 
         mine = which == k
         if mine.sum() >= 20 and top_observable(points[mine], viewpoints[mine], up):
             looking |= mine
-            if frames is None or top_center is None or _top_resolved(top_center, opening, eyes[k], frames):
+            if frames is None or top_center is None or _top_resolved(top_center, opening, eyes[k], frames, up):
                 whole_top = True
     if not looking.any():
         return None
@@ -207,13 +209,17 @@ def floor_inside_rim(points: np.ndarray, center: np.ndarray, up: np.ndarray, inn
 MIN_OPENING_PX = 12.0
 # an opening narrower than this in the image shows too few inner-wall readings to tell (realsense-class noise,
 # normals over a centimetre): at 320x240, 45 deg, a pen holder's 3.3-3.8 cm top spanning 10-11 pixels showed
-# its cavity in none of 5 dev scenes (seeds 500-529), one spanning 11-17 pixels in 23 of 25
+# its cavity in none of 5 dev scenes (seeds 500-529), one spanning 11-17 pixels in 23 of 25. The far inner wall
+# must span as many pixels tall: from 25 deg a vase's 5 cm top (14 px across) shows a band of 6-7 px, and 2-7 percent of
+# its points faced inward (dev seeds 600-602 of insert_flower), never the 12 percent OPEN_SHARE asks
 
 
 def _top_resolved(world: np.ndarray, opening: float | None, eye: np.ndarray, frames: Sequence[CameraFrame],
-                  margin: int = 4) -> bool:
+                  up: np.ndarray | None = None, margin: int = 4) -> bool:
     """Whether ``world`` projects inside the image of the camera at ``eye`` with a width ``opening`` there spanning
-    at least MIN_OPENING_PX pixels (True when no such camera is in ``frames``)."""
+    at least MIN_OPENING_PX pixels and, given ``up``, the inner wall an opening that wide would show (its
+    far side, ``opening`` times the tangent of the ray's descent tall) as many (True when no such camera
+    is in ``frames``)."""
     from omnimanip_cli.geometry import camera
 
     for f in frames:
@@ -222,9 +228,16 @@ def _top_resolved(world: np.ndarray, opening: float | None, eye: np.ndarray, fra
             uv, z = camera.project(world[None, :], f.K, f.T_world_cam)
             u, v = float(uv[0, 0]), float(uv[0, 1])
             seen = bool(z[0] > 0 and margin <= u < f.width - margin and margin <= v < f.height - margin)
-            across = float(np.asarray(f.K, float)[0, 0]) * opening / float(np.linalg.norm(world - eye)) \
-                if opening is not None else np.inf
-            return seen and across >= MIN_OPENING_PX
+            if opening is None:
+                return seen
+            ray = eye - world
+            dist = float(np.linalg.norm(ray))
+            across = float(np.asarray(f.K, float)[0, 0]) * opening / dist
+            wall = across
+            if up is not None:
+                rise = float(np.clip(ray @ up / dist, -1.0, 1.0))
+                wall = across * rise / max(np.sqrt(1.0 - rise * rise), 1e-6)
+            return seen and across >= MIN_OPENING_PX and wall >= MIN_OPENING_PX
     return True
 
 

@@ -90,6 +90,23 @@ def test_a_closed_top_is_claimed_only_where_its_width_spans_enough_pixels(width,
     assert tube.shape.open_top is expected, tube.shape.extents
 
 
+@pytest.mark.parametrize("elevation,expected", [(55.0, False), (35.0, None)])
+def test_a_closed_top_is_claimed_only_where_an_open_one_would_show_enough_inner_wall(elevation, expected):
+    # a 6 cm closed can at 320x240 spans ~17 pixels from either camera; from 35 deg the ray to its top
+    # descends ~31 deg, so the far inner wall an open top would show is ~17 * tan(31 deg) = 10 pixels
+    # tall, too thin to tell (no claim); from 55 deg it is over 20
+    from omnimanip_cli.perception.config import GeometricSegmentParams
+    from omnimanip_cli.perception.segmentation import segment_scene
+    from omnimanip_cli.perception.synthetic import SceneObject, SyntheticScene, cylinder, render_views, yaw_pose
+
+    scene = SyntheticScene(objects=[SceneObject("can", cylinder(0.03, 0.11), yaw_pose(0.55, 0.0, 0.0),
+                                                (0.2, 0.3, 0.7))])
+    frames, _ = render_views(scene, 320, 240, elevations=(elevation,), azimuths=(180.0,), distance=0.9)
+    seg = segment_scene(frames, GeometricSegmentParams())
+    can = max(seg.instances, key=lambda i: len(i.points))
+    assert can.shape.open_top is expected, can.shape.extents
+
+
 def test_floor_inside_rim_needs_a_deep_floor_and_a_rim_all_round():
     from omnimanip_cli.perception.descriptors import floor_inside_rim
 
