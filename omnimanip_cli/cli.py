@@ -242,12 +242,15 @@ def init(
                                                  help="names of the cameras (default cam0, cam1, ...)"),
     depth_scale: float | None = typer.Option(None, "--depth-scale",
                                              help="metres per depth unit (default 0.001 for PNG, 1 for NPY/NPZ)"),
+    robot_depth: list[Path] | None = typer.Option(
+        None, "--robot-depth", help="optional, one per camera: the robot alone rendered from its model at its "
+        "joint state (depth file form, 0 = no robot part); segment removes the readings on it"),
 ) -> None:
     """Bring your own capture: write RUN/observation/ from RGB-D files and camera models."""
     from omnimanip_cli.artifacts.capture_import import import_capture
 
     try:
-        obs_dir = import_capture(run_dir, rgb, depth, camera, instruction, camera_name, depth_scale)
+        obs_dir = import_capture(run_dir, rgb, depth, camera, instruction, camera_name, depth_scale, robot_depth)
     except ArtifactError as e:
         _fail(e)
     typer.echo(f"wrote {obs_dir}; next: omnimanip run {run_dir}")

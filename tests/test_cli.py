@@ -51,6 +51,23 @@ def test_init_from_png_depth_in_mm(tmp_path: Path) -> None:
     assert res.exit_code == 0 and "artifacts valid" in res.output
 
 
+def test_init_takes_a_robot_depth_per_camera(tmp_path: Path) -> None:
+    from tests.conftest import synthetic_frame
+
+    frame = synthetic_frame()
+    files = _capture_files(tmp_path, frame)
+    robot = np.zeros_like(frame.depth)
+    robot[:5] = 0.5
+    np.save(tmp_path / "robot.npy", robot)
+    res = _init(tmp_path / "run", files, "--robot-depth", str(tmp_path / "robot.npy"))
+    assert res.exit_code == 0, res.output
+    back = np.load(tmp_path / "run" / "observation" / "robot_depth_cam0.npz")["depth"]
+    np.testing.assert_allclose(back, robot)
+    np.save(tmp_path / "small.npy", robot[:-1])
+    res = _init(tmp_path / "run2", files, "--robot-depth", str(tmp_path / "small.npy"))
+    assert res.exit_code == 2 and "small.npy" in res.output and "robot depth is" in res.output
+
+
 @pytest.mark.parametrize("breakage,expected", [
     ("missing", "file not found"),
     ("truncated", "cannot decode"),
