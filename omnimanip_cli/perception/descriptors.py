@@ -58,14 +58,13 @@ FOOTPRINT_MIN_DENSITY = 0.1  # of the median neighbour count
 
 
 def dense_footprint(local: np.ndarray) -> np.ndarray:
-    """Mask of the points whose neighbourhood is not much sparser than the object's: a noisy depth
-    camera leaves stray readings (flying pixels, table noise) near an object, and a few of them would
-    stretch its bounding box. Counted in 3D, not in the footprint plane: a wall seen face-on projects onto
-    a thin dense line there, and the top behind it, seen at a low angle, would count as stray."""
+    """Mask of the points whose neighbourhood in the footprint plane is not much sparser than the
+    object's: a noisy depth camera leaves stray readings (flying pixels, table noise) near an object,
+    and a few of them would stretch its bounding box."""
     if len(local) < 4 * FOOTPRINT_MIN_NEIGHBOURS:
         return np.ones(len(local), bool)
-    tree = cKDTree(local)
-    counts = tree.query_ball_point(local, FOOTPRINT_RADIUS, return_length=True)
+    tree = cKDTree(local[:, :2])
+    counts = tree.query_ball_point(local[:, :2], FOOTPRINT_RADIUS, return_length=True)
     keep = counts > max(FOOTPRINT_MIN_NEIGHBOURS, FOOTPRINT_MIN_DENSITY * float(np.median(counts)))
     return keep if keep.sum() >= 3 else np.ones(len(local), bool)
 

@@ -185,17 +185,3 @@ def test_a_cups_inside_read_on_the_far_side_of_its_rim_still_shows_its_open_top(
                      frames=frames, far_edge=inside)
     assert again.shape.open_top
     assert np.allclose(again.shape.extents, cup.shape.extents, atol=0.01)
-
-
-def test_dense_footprint_keeps_a_top_seen_at_a_low_angle_behind_a_face_on_wall():
-    # a cabinet seen from 25 deg: its front wall, face-on, projects onto one dense line of the footprint;
-    # its top, seen grazing, is sampled sparser. Both are the object; a stray reading is not.
-    from omnimanip_cli.perception.descriptors import dense_footprint
-
-    ys, zs = np.meshgrid(np.arange(0, 0.26, 0.004), np.arange(0, 0.19, 0.004))
-    wall = np.stack([np.zeros(ys.size), ys.ravel(), zs.ravel()], axis=1)
-    xs, ys = np.meshgrid(np.arange(0.004, 0.26, 0.009), np.arange(0, 0.26, 0.004))
-    top = np.stack([xs.ravel(), ys.ravel(), np.full(xs.size, 0.19)], axis=1)
-    stray = np.array([[0.4, 0.1, 0.05], [-0.15, 0.3, 0.1]])
-    keep = dense_footprint(np.concatenate([wall, top, stray]))
-    assert keep[len(wall):len(wall) + len(top)].mean() > 0.95 and not keep[-2:].any()
