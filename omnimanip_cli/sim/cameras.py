@@ -105,10 +105,20 @@ class CameraRig:
         return r.render().copy()
 
     def depth(self, data: mujoco.MjData, camera: str) -> np.ndarray:
+        return self._render_depth(data, camera)
+
+    def _render_depth(self, data: mujoco.MjData, camera: str, only: np.ndarray | None = None) -> np.ndarray:
+        """Depth in metres, 0 where nothing is hit; with ``only`` (a bool per model geom), of those geoms alone."""
         r = self.renderer
         r.enable_depth_rendering()
         try:
             r.update_scene(data, camera=camera)
+            if only is not None:
+                scene = r.scene
+                for i in range(scene.ngeom):
+                    g = scene.geoms[i]
+                    if not (g.objtype == int(mujoco.mjtObj.mjOBJ_GEOM) and only[g.objid]):
+                        g.pos[:] = (0.0, 0.0, -1e4)  # out of every view
             depth = np.asarray(r.render(), dtype=np.float32).copy()
         finally:
             r.disable_depth_rendering()
@@ -131,20 +141,7 @@ class CameraRig:
     def robot_depth(self, data: mujoco.MjData, camera: str, robot_geoms: np.ndarray) -> np.ndarray:
         """Depth of the robot's geoms alone (``robot_geoms``: a bool per model geom), 0 elsewhere: what a
         self-filter renders from the robot's model at its joint state, whatever stands in front."""
-        r = self.renderer
-        r.enable_depth_rendering()
-        try:
-            r.update_scene(data, camera=camera)
-            scene = r.scene
-            for i in range(scene.ngeom):
-                g = scene.geoms[i]
-                if not (g.objtype == int(mujoco.mjtObj.mjOBJ_GEOM) and robot_geoms[g.objid]):
-                    g.pos[:] = (0.0, 0.0, -1e4)  # out of every view: the scene less everything but the robot
-            depth = np.asarray(r.render(), dtype=np.float32).copy()
-        finally:
-            r.disable_depth_rendering()
-        depth[depth >= 0.99 * self._far] = 0.0
-        return depth
+        return self._render_depth(data, camera, robot_geoms)
 
     def frame(self, data: mujoco.MjData, camera: str, robot_geoms: np.ndarray | None = None) -> CameraFrame:
         return CameraFrame(

@@ -211,9 +211,8 @@ def apply_noise(frame: CameraFrame, level: str, seed: int, index: int = 0) -> Ca
     rng = frame_rng(seed, frame.name, index)
     depth = noisy_depth(frame.depth, frame.K, model, rng)
     rgb = noisy_rgb(frame.rgb, model, rng)
-    # the robot's model depth is a render of the model, not a sensor reading: it stays exact
-    return CameraFrame(name=frame.name, rgb=rgb, depth=depth, K=frame.K, T_world_cam=frame.T_world_cam,
-                       robot_depth=frame.robot_depth)
+    # every other field (the camera model, the robot's model depth: a render, not a reading) stays exact
+    return replace(frame, rgb=rgb, depth=depth)
 
 
 def noisy_observation(obs: Observation, level: str, seed: int, index: int = 0) -> Observation:

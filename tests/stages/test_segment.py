@@ -86,5 +86,6 @@ def test_readings_on_the_robot_model_are_no_instance(tmp_path: Path) -> None:
     run_segment(run, tmp_path / "on")
     off = RunConfig.model_validate({"segment": {"self_filter": {"enabled": False}}})
     run_segment(run, tmp_path / "off", off)
-    counts = {k: len(read_artifact(tmp_path / k / "instances.json", InstancesArtifact).instances) for k in ("on", "off")}
+    counts = {k: len(read_artifact(tmp_path / k / "instances.json", InstancesArtifact).instances)
+              for k in ("on", "off")}
     assert counts == {"on": 2, "off": 3}
