@@ -129,6 +129,23 @@ def _band_centroid(s: np.ndarray, u: np.ndarray, width: float, sign: float) -> t
     return band, tip
 
 
+def _spout_mouth(seen: np.ndarray, u2: np.ndarray, band: float = 0.012) -> np.ndarray:
+    """Centre of a spout's mouth from the points of the spout (``u2``: horizontal, out of the body). A spout's
+    end is cut across its rising bore, so its outer end has a low lip furthest out (the floor's) and a high
+    one further in (the roof's): the mouth's centre lies halfway between them, and across halfway over the
+    outer end's width. The low lip alone is half a bore off the stream's centre (pour_tea, a 3.6 cm bore: the
+    lip 2.1-3.2 cm from the mouth's centre, on dev seeds 620-635)."""
+    perp = np.array([-u2[1], u2[0]])
+    t, w, z = seen[:, :2] @ u2, seen[:, :2] @ perp, seen[:, 2]
+    low = int(np.argmax(t + 0.5 * z))   # furthest out, then low
+    high = int(np.argmax(0.5 * t + z))  # highest, then out
+    outer = t >= t.max() - band
+    across = 0.5 * (float(w[outer].min()) + float(w[outer].max()))
+    along = 0.5 * (float(t[low]) + float(t[high]))
+    xy = along * u2 + across * perp
+    return np.array([xy[0], xy[1], 0.5 * (float(z[low]) + float(z[high]))])
+
+
 STICK_END_PERCENTILE = 99.0  # of the observed points along the axis: a stray reading does not lengthen a stick
 STICK_END_MIN_POINTS = 50
 
@@ -405,12 +422,12 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
             grip[2] = _handle_grip_height(pts, t, floor=float(s[:, 2].min()), top=float(s[:, 2].max()))
         grips.append(grip)
         reach_of.append(reach)
-        tips.append(tip_high)
+        tips.append(_spout_mouth(seen, u2))
         if (not boxy and rise > max(0.02, 0.25 * zspan) and not loop
                 and float(tip_high[2]) > 0.5 * body_top):
             why = (f"a part sticking {100 * reach:.1f} cm out of the body, rising outwards ({100 * rise:.1f} cm), "
-                   f"its tip {100 * tip_high[2]:.1f} cm high: a spout")
-            found.append(PointCandidate("tip", "spout_tip", tip_high, why, frozenset({"spout", "protrusion"}), u))
+                   f"its tip {100 * tip_high[2]:.1f} cm high: a spout (the point: its mouth's centre)")
+            found.append(PointCandidate("tip", "spout_tip", tips[-1], why, frozenset({"spout", "protrusion"}), u))
         else:
             shape = "a loop" if loop else "a bar"
             grip = outer.mean(axis=0)

@@ -110,6 +110,9 @@ class MotionParams(_Section):
                                          "objects on that deeper descent, m")
     pour_hold: float = Field(3.5, ge=0, description="hold at the pour tilt, s")
     pour_tilt_step_deg: float = Field(3.0, gt=0, description="orientation step of the pour's tilt path")
+    pour_lead: float = Field(0.01, ge=0, description="the pour's active point (a spout's mouth) is held this far "
+                             "back from its target against the pour's horizontal direction, m: what leaves a tilted "
+                             "mouth moves forward as it falls (the simulated oracle aims 1.2 cm back)")
     strike_depth: float = Field(0.008, ge=0, description="how far a hammer strike goes past the target, m")
     hammer_hold: float = Field(0.3, ge=0, description="the strike stays pressed this long, s (the task is "
                                "judged with the head on the button)")

@@ -457,6 +457,7 @@ class Planner:
             state.held, gripper = None, "open"
         elif stage.action == "pour":
             T_start, tilt = self._pour_path(state, problem, T, held)
+            T = tilt[-1]  # the solved target moved back by motion.pour_lead
             self._free(state, self._transport_poses(state.T, T_start, carry), "transport", stage.index,
                        m.lift_speed, exclude=(held.object,))
             self._straight(state, tilt, "target", stage.index, m.contact_speed)
@@ -557,8 +558,9 @@ class Planner:
                    ) -> tuple[np.ndarray, list[np.ndarray]]:
         """The upright start and the tilt onto the target ``T``: a pure tilt in the vertical plane holding the
         held object's axis (the constraint's active direction), about the active point, which comes down to
-        the goal early in the tilt. The start is raised until the held object clears everything all along
-        the tilt (the first of a few clearances that does)."""
+        the goal early in the tilt; the goal is the target's active point moved ``motion.pour_lead`` back
+        against the direction the tilted mouth faces. The start is raised until the held object clears
+        everything all along the tilt (the first of a few clearances that does)."""
         m = self.config.motion
         c = problem.constraint
         tip_tcp = apply(held.T_tcp_object, np.asarray(c.active.p, float))  # the active point in the TCP frame
@@ -569,7 +571,9 @@ class Planner:
         axis = axis / np.linalg.norm(axis) if np.linalg.norm(axis) > 1e-9 else _rotation_axis(state.T[:3, :3],
                                                                                              T[:3, :3])
         R_up = axis_angle(axis, -angle) @ T[:3, :3]  # the hand with the object upright, heading as at the target
-        tip_goal = T[:3, :3] @ tip_tcp + T[:3, 3]
+        forward = v_tilted - (v_tilted @ v_up) * v_up  # where the tilted mouth faces, horizontally
+        lead = m.pour_lead * forward / np.linalg.norm(forward) if np.linalg.norm(forward) > 1e-6 else 0.0
+        tip_goal = T[:3, :3] @ tip_tcp + T[:3, 3] - lead
         obj = self.scene.objects[held.object]
         pts = apply(held.T_tcp_object, obj.surface_points(64))
         passive_top = self.scene.objects[c.passive.object].top_height()

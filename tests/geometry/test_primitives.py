@@ -174,6 +174,35 @@ def test_a_teapots_spout_and_handle_are_told_apart_with_a_third_part_beside_them
 
 
 
+def test_a_wide_spouts_point_is_its_mouths_centre_not_its_lip() -> None:
+    # a square tube 3.6 cm inside rising 35 degrees out of a pot (the simulated teapot's spout): its end has a low
+    # lip furthest out and a high one further in. The stream leaves through the mouth's centre; aiming the low
+    # lip put the mouth 2-3 cm off over the cup (pour_tea dev seeds 620-635)
+    body = trimesh.creation.cylinder(radius=0.05, height=0.1, sections=48)
+    body.apply_translation((0, 0, 0.05))
+    handle = [_box((0.01, 0.012, 0.06), (-0.085, 0, 0.05)), _box((0.04, 0.012, 0.01), (-0.065, 0, 0.08)),
+              _box((0.04, 0.012, 0.01), (-0.065, 0, 0.025))]
+    bore, plate, length, rise = 0.036, 0.006, 0.06, np.radians(35.0)
+    axis = np.array([np.cos(rise), 0.0, np.sin(rise)])
+    base = np.array([0.03, 0.0, 0.062])
+    R = np.array([[np.cos(rise), 0.0, -np.sin(rise)], [0.0, 1.0, 0.0], [np.sin(rise), 0.0, np.cos(rise)]])
+    off = bore / 2 + plate / 2
+    plates = []
+    wide = (length, bore + 2 * plate, plate)  # roof and floor
+    for ext, centre in ((wide, (0, 0, off)), (wide, (0, 0, -off)),
+                        ((length, plate, bore), (0, off, 0)), ((length, plate, bore), (0, -off, 0))):
+        m = trimesh.creation.box(extents=ext)
+        T = np.eye(4)
+        T[:3, :3] = R
+        T[:3, 3] = R @ np.asarray(centre) + base + axis * length / 2
+        m.apply_transform(T)
+        plates.append(m)
+    mouth = base + axis * length
+    mesh = _union(body, *handle, *plates)
+    names = _names(object_parts(mesh.vertices, mesh.faces, open_top=False))
+    assert np.linalg.norm(names["spout_tip"] - mouth) < 0.008, (names["spout_tip"], mouth)
+
+
 def test_a_handle_whose_outer_bar_lost_its_lower_half_is_grasped_no_higher_than_its_middle() -> None:
     # samples of a handle 1.5 to 8.5 cm high, 3 cm out: both spokes, the outer bar kept only from 5.5 cm up
     rng = np.random.default_rng(0)

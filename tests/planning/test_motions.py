@@ -58,3 +58,26 @@ def test_waypoint_builders_follow_line_and_arc() -> None:
     assert np.allclose(arc[-1][:3, 3], [0.4, 0.0, 0.2], atol=1e-9) and np.allclose(arc[-1][:3, 0], [0, 1, 0])
     push = arc_waypoints(T, np.array([0.5, 0.0, 0.2]), np.array([0.0, 0.0, 1.0]), 90.0, 5.0, turn_hand=False)
     assert np.allclose(push[-1][:3, :3], np.eye(3))
+
+
+def test_a_pour_holds_the_mouth_back_against_the_way_it_faces_by_the_lead() -> None:
+    """The tilted mouth's stream moves forward as it falls: the pour's last tilt pose puts the active point
+    ``motion.pour_lead`` back from the constraint's target, against the horizontal way the tilted pot faces."""
+    objs, stages = SCENES["teapot_and_cup"]()
+    tasks = [StageTask(i, s.action, s.active, s.passive, s.constraint) for i, s in enumerate(stages)]
+    tips = {}
+    for lead in (0.0, 0.02):
+        config = SolveConfig()
+        config.motion.pour_lead = lead
+        plan = Planner(planning_scene(objs), config, {}).plan(tasks)
+        step = plan.steps[-1]
+        assert step.action == "pour"
+        T_obj = np.asarray(step.T_world_object_target)
+        tips[lead] = (T_obj[:3, :3] @ np.asarray(step.held_point) + T_obj[:3, 3], T_obj[:3, 2])
+        traj = plan.trajectory
+        target = traj.T_world_tcp[traj.phase == PHASES.index("target")]
+        assert np.allclose(target[-1], np.asarray(step.target), atol=1e-5)  # the step's target is where it tilts to
+    (tip0, up0), (tip2, _) = tips[0.0], tips[0.02]
+    faces = up0[:2] / np.linalg.norm(up0[:2])  # the tilted pot's axis, horizontally: the way its mouth faces
+    moved = tip2 - tip0
+    assert abs(moved[2]) < 0.004 and float(moved[:2] @ faces) == pytest.approx(-0.02, abs=0.004)
