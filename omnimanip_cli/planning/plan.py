@@ -572,7 +572,8 @@ class Planner:
                                                                                              T[:3, :3])
         R_up = axis_angle(axis, -angle) @ T[:3, :3]  # the hand with the object upright, heading as at the target
         forward = v_tilted - (v_tilted @ v_up) * v_up  # where the tilted mouth faces, horizontally
-        lead = m.pour_lead * forward / np.linalg.norm(forward) if np.linalg.norm(forward) > 1e-6 else 0.0
+        reach = float(np.linalg.norm(forward))
+        lead = m.pour_lead * forward / reach if reach > 1e-6 else 0.0
         tip_goal = T[:3, :3] @ tip_tcp + T[:3, 3] - lead
         obj = self.scene.objects[held.object]
         pts = apply(held.T_tcp_object, obj.surface_points(64))

@@ -114,10 +114,10 @@ class CameraRig:
         try:
             r.update_scene(data, camera=camera)
             if only is not None:
-                scene = r.scene
+                scene, geom_type = r.scene, int(mujoco.mjtObj.mjOBJ_GEOM)
                 for i in range(scene.ngeom):
                     g = scene.geoms[i]
-                    if not (g.objtype == int(mujoco.mjtObj.mjOBJ_GEOM) and only[g.objid]):
+                    if not (g.objtype == geom_type and only[g.objid]):
                         g.pos[:] = (0.0, 0.0, -1e4)  # out of every view
             depth = np.asarray(r.render(), dtype=np.float32).copy()
         finally:
