@@ -57,14 +57,14 @@ FOOTPRINT_MIN_NEIGHBOURS = 4
 FOOTPRINT_MIN_DENSITY = 0.1  # of the median neighbour count
 
 
-def dense_footprint(local: np.ndarray) -> np.ndarray:
-    """Mask of the points whose neighbourhood in the footprint plane is not much sparser than the
-    object's: a noisy depth camera leaves stray readings (flying pixels, table noise) near an object,
-    and a few of them would stretch its bounding box."""
+def dense_footprint(local: np.ndarray, dims: int = 2) -> np.ndarray:
+    """Mask of the points whose neighbourhood (in the footprint plane, or in 3D with ``dims=3``) is not
+    much sparser than the object's: a noisy depth camera leaves stray readings (flying pixels, table
+    noise) near an object, and a few of them would stretch its bounding box."""
     if len(local) < 4 * FOOTPRINT_MIN_NEIGHBOURS:
         return np.ones(len(local), bool)
-    tree = cKDTree(local[:, :2])
-    counts = tree.query_ball_point(local[:, :2], FOOTPRINT_RADIUS, return_length=True)
+    tree = cKDTree(local[:, :dims])
+    counts = tree.query_ball_point(local[:, :dims], FOOTPRINT_RADIUS, return_length=True)
     keep = counts > max(FOOTPRINT_MIN_NEIGHBOURS, FOOTPRINT_MIN_DENSITY * float(np.median(counts)))
     return keep if keep.sum() >= 3 else np.ones(len(local), bool)
 
@@ -89,7 +89,8 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     d2 = np.array([-np.sin(a), np.cos(a)])
     if h > w:
         w, h, d1, d2 = h, w, d2, -d1
-    top = float(max(local[:, 2].max(), 0.0))
+    # the top from readings with neighbours: a streak of flying pixels above a dish made it 5.3 cm tall for 1.8
+    top = float(max(local[dense_footprint(local, dims=3), 2].max(), 0.0))
     axes = np.stack([T[:3, :2] @ d1, T[:3, :2] @ d2, plane.normal], axis=1)
     center = T[:3, 3] + T[:3, :2] @ np.array([cx, cy]) + plane.normal * top / 2.0
     extents = np.array([max(w, 1e-4), max(h, 1e-4), max(top, 1e-4)])

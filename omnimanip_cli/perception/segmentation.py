@@ -84,15 +84,21 @@ def far_edge_points(fused: FusedCloud, far_images: Sequence[np.ndarray]) -> np.n
 
 def describe(iid: int, points: np.ndarray, colors: np.ndarray, viewpoints: np.ndarray, plane: Plane,
              pixels: dict[str, int], voxel: float, label: str | None = None,
-             frames: Sequence[CameraFrame] | None = None, far_edge: np.ndarray | None = None) -> SegmentedInstance:
+             frames: Sequence[CameraFrame] | None = None, far_edge: np.ndarray | None = None,
+             table_low: np.ndarray | None = None) -> SegmentedInstance:
     """Descriptors of one instance from its fused points (downsampled for the normal estimate).
 
     With ``frames``, an instance seen from one level side only gets its unseen depth estimated and
     bounded by free space (``shape.one_sided``: its depth extent is partly a guess). ``far_edge``: which of
     ``points`` were read on the far side of a depth edge; they are left out of the box (flying pixels
     beside the object) while at least half the points remain, not out of the cavity test (a cup's inside
-    lies on the far side of its rim's edge: without it a Meta-World mug lost its open top)."""
+    lies on the far side of its rim's edge: without it a Meta-World mug lost its open top). ``table_low``:
+    which of ``points`` are table readings by height and colour (under the table threshold, of the table's
+    colour); left out of the box on the same terms: correlated depth noise raises patches of the
+    table into a thin object's mask (a lying pen read 5.6 cm wide for 1.4)."""
     shaped = np.ones(len(points), bool) if far_edge is None else ~np.asarray(far_edge, bool)
+    if table_low is not None:
+        shaped &= ~np.asarray(table_low, bool)
     if shaped.sum() < max(10, len(points) // 2):
         shaped[:] = True
     sub = np.flatnonzero(shaped)[voxel_downsample(points[shaped], voxel / 2.0)]
@@ -595,7 +601,9 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         keep = instance_mask(fused, frames, labels, iid)
         p, c, v = masked_cloud(fused, frames, keep)
         pixels = {name: int((lab == iid).sum()) for name, lab in labels.items()}
-        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames, far_edge=far[keep])
+        table_low = None if table is None else (plane.height(p) <= params.min_height) & table.like(c)
+        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames, far_edge=far[keep],
+                        table_low=table_low)
         if max(pixels.values()) < params.min_mask_pixels:
             inst.flagged = (f"seen by at most {max(pixels.values())} pixels in any camera "
                             f"(min_mask_pixels={params.min_mask_pixels})")

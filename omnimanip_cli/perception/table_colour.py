@@ -54,6 +54,13 @@ class TableColour:
         coloured = np.linalg.norm(chroma - 1.0 / 3.0, axis=1) > self.min_saturation
         return coloured & (np.linalg.norm(chroma - self.median, axis=1) > self.tolerance)
 
+    def like(self, colors: np.ndarray) -> np.ndarray:
+        """(N,) bool: readings of the table's colour: within the tolerance of its chromaticity and nearer it
+        than grey (a white object's foot is no table reading beside a beige table)."""
+        chroma = chromaticity(colors)
+        to_table = np.linalg.norm(chroma - self.median, axis=1)
+        return (to_table <= self.tolerance) & (to_table < np.linalg.norm(chroma - 1.0 / 3.0, axis=1))
+
     def joins(self, colors: np.ndarray, h: np.ndarray, low: float, high: float, excluded: np.ndarray) -> np.ndarray:
         """(N,) bool: the readings between ``low`` (exclusive) and ``high`` above the plane, not ``excluded``
         (far edges: a flying pixel's colour is a mix), whose colour is unlike the table's: those that join an

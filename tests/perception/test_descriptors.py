@@ -185,3 +185,46 @@ def test_a_cups_inside_read_on_the_far_side_of_its_rim_still_shows_its_open_top(
                      frames=frames, far_edge=inside)
     assert again.shape.open_top
     assert np.allclose(again.shape.extents, cup.shape.extents, atol=0.01)
+
+
+def _lying_bar(rng: np.random.Generator) -> np.ndarray:
+    """Points on the top and sides of a 14 x 1.4 x 1.4 cm bar lying along x on the plane z = 0, 2 mm apart."""
+    x, y = np.meshgrid(np.arange(-0.07, 0.07, 0.002), np.arange(-0.007, 0.007, 0.002))
+    top = np.c_[x.ravel(), y.ravel(), np.full(x.size, 0.014)]
+    xs, zs = np.meshgrid(np.arange(-0.07, 0.07, 0.002), np.arange(0.0, 0.014, 0.002))
+    sides = [np.c_[xs.ravel(), np.full(xs.size, s), zs.ravel()] for s in (-0.007, 0.007)]
+    return np.vstack([top, *sides]) + rng.normal(0.0, 0.0003, (len(top) + 2 * xs.size, 3))
+
+
+def test_a_patch_of_raised_table_readings_stays_out_of_a_lying_bars_box() -> None:
+    # correlated depth noise lifts a patch of the table 6-8 mm, into a thin object's mask beside it: coloured
+    # like the table and under the table threshold, it is left out of the box (without: 3.4 cm wide, not 1.4)
+    from omnimanip_cli.perception.plane import Plane
+    from omnimanip_cli.perception.segmentation import describe
+
+    rng = np.random.default_rng(0)
+    bar = _lying_bar(rng)
+    px, py = np.meshgrid(np.arange(0.0, 0.02, 0.002), np.arange(0.009, 0.027, 0.002))
+    patch = np.c_[px.ravel(), py.ravel(), rng.uniform(0.006, 0.008, px.size)]
+    points = np.vstack([bar, patch])
+    colors = np.vstack([np.tile([0.8, 0.15, 0.12], (len(bar), 1)), np.tile([0.75, 0.67, 0.56], (len(patch), 1))])
+    eyes = np.tile([0.3, 0.0, 0.8], (len(points), 1))
+    plane = Plane(np.array([0.0, 0.0, 1.0]), 0.0, len(points))
+    table_low = np.r_[np.zeros(len(bar), bool), np.ones(len(patch), bool)]
+    with_patch = describe(1, points, colors, eyes, plane, {"cam": 100}, 0.004)
+    without = describe(1, points, colors, eyes, plane, {"cam": 100}, 0.004, table_low=table_low)
+    assert with_patch.shape.extents[1] > 0.03  # the patch is dense: the footprint filter keeps it
+    assert abs(without.shape.extents[1] - 0.014) < 0.003, without.shape.extents
+    assert abs(without.shape.extents[0] - 0.14) < 0.005
+
+
+def test_a_sparse_streak_of_flying_pixels_does_not_raise_an_objects_top() -> None:
+    from omnimanip_cli.perception.descriptors import shape_descriptors
+    from omnimanip_cli.perception.plane import Plane
+
+    rng = np.random.default_rng(0)
+    bar = _lying_bar(rng)
+    streak = np.c_[np.full(6, 0.03), np.full(6, 0.0), np.linspace(0.025, 0.05, 6)]  # 5 mm apart, up to 5 cm
+    plane = Plane(np.array([0.0, 0.0, 1.0]), 0.0, len(bar))
+    shape = shape_descriptors(np.vstack([bar, streak]), plane)
+    assert abs(shape.extents[2] - 0.014) < 0.002, shape.extents

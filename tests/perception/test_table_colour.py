@@ -21,3 +21,15 @@ def test_a_shaded_table_reading_is_the_table_and_a_green_one_is_not() -> None:
 def test_too_few_table_readings_give_no_model_and_black_reads_as_grey() -> None:
     assert TableColour.fit(np.ones((10, 3)), 5.0, 0.02, 0.03) is None
     assert np.allclose(chromaticity(np.zeros((1, 3))), [[1 / 3, 1 / 3]])
+
+
+def test_a_table_coloured_reading_is_like_the_table_and_a_white_or_green_one_is_not() -> None:
+    rng = np.random.default_rng(1)
+    table = np.clip(np.array([0.75, 0.67, 0.56]) + rng.normal(0.0, 0.01, (500, 3)), 0, 1)
+    model = TableColour.fit(table, sigmas=5.0, min_tolerance=0.02, min_saturation=0.03)
+    assert model is not None
+    assert model.like(table).mean() > 0.99
+    assert model.like(0.6 * np.array([[0.75, 0.67, 0.56]]))[0]  # shaded, the same chromaticity
+    white, green = np.array([[0.9, 0.9, 0.9]]), np.array([[0.22, 0.54, 0.26]])
+    assert not model.like(white)[0]  # nearer grey than the table: a white object's foot stays an object's
+    assert not model.like(green)[0]
