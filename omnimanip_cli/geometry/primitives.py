@@ -856,6 +856,25 @@ def _looks_open(s: np.ndarray) -> bool:
     return float(inner[:, 2].max()) < hi - 0.3 * height
 
 
+def rim_centre(xy: np.ndarray) -> np.ndarray:
+    """Centre of a rim's band of samples: the least-squares circle through them (a rim seen on one side is
+    sampled unevenly, and the mean leans to the denser arc: 0.7-1.4 cm on a teapot's rim), else their mean
+    where no circle of about their spread fits (too few samples, a straight edge)."""
+    mean = xy.mean(axis=0)
+    if len(xy) < 8:
+        return mean
+    A = np.c_[xy, np.ones(len(xy))]
+    (d, e, f), _, rank, _ = np.linalg.lstsq(A, -(xy ** 2).sum(axis=1), rcond=None)
+    if rank < 3:  # collinear samples: no circle
+        return mean
+    c = -0.5 * np.array([d, e])
+    r2 = float(c @ c - f)
+    spread = float(np.median(np.linalg.norm(xy - mean, axis=1)))
+    if r2 <= 0 or not 0.6 * spread <= np.sqrt(r2) <= 1.6 * spread or np.linalg.norm(c - mean) > np.sqrt(r2):
+        return mean
+    return c
+
+
 def _opening(parts: ObjectParts, s: np.ndarray, centre: np.ndarray | None = None) -> None:
     """The centre of a top opening and four rim points (``centre``: the body's axis, when its top band lay
     off it)."""
@@ -864,7 +883,7 @@ def _opening(parts: ObjectParts, s: np.ndarray, centre: np.ndarray | None = None
     rim = s[s[:, 2] >= hi - TOP_BAND]
     if len(rim) < 5:
         rim = s[s[:, 2] >= float(s[:, 2].max()) - TOP_BAND]
-    c = rim[:, :2].mean(axis=0) if centre is None else np.asarray(centre, float)
+    c = rim_centre(rim[:, :2]) if centre is None else np.asarray(centre, float)
     r = float(np.median(np.linalg.norm(rim[:, :2] - c, axis=1)))
     why = f"an opening {100 * 2 * r:.1f} cm across at the top ({100 * hi:.1f} cm high)"
     parts.candidates.append(PointCandidate("opening_center", "opening_center", np.array([c[0], c[1], hi]), why,

@@ -235,3 +235,26 @@ def test_the_opposite_pair_is_read_with_at_most_one_smaller_part_beside_it() -> 
     assert _opposite_pair([part(0), part(60)], [0.04, 0.04]) is None  # not opposite
     # a cabinet with its drawer out: many parts, no teapot
     assert _opposite_pair([part(0), part(90), part(180), part(270)], [0.3, 0.03, 0.07, 0.02]) is None
+
+
+def test_a_rim_sampled_unevenly_has_its_circles_centre_not_its_mean() -> None:
+    from omnimanip_cli.geometry.primitives import rim_centre
+
+    rng = np.random.default_rng(0)
+    near = rng.uniform(-0.6 * np.pi, 0.6 * np.pi, 300)  # the arc facing the camera, densely sampled
+    far = rng.uniform(0.6 * np.pi, 1.4 * np.pi, 40)
+    ang = np.r_[near, far]
+    r = 0.04 + rng.normal(0.0, 0.001, len(ang))
+    xy = np.c_[0.1 + r * np.cos(ang), -0.2 + r * np.sin(ang)]
+    assert np.linalg.norm(xy.mean(axis=0) - [0.1, -0.2]) > 0.01  # the mean leans to the dense arc
+    assert np.linalg.norm(rim_centre(xy) - [0.1, -0.2]) < 0.002
+
+
+def test_a_straight_rim_edge_keeps_its_mean() -> None:
+    from omnimanip_cli.geometry.primitives import rim_centre
+
+    xy = np.c_[np.linspace(-0.05, 0.05, 40), np.full(40, 0.02)]
+    bent = xy + np.c_[np.zeros(40), np.random.default_rng(0).normal(0.0, 0.0005, 40)]  # a straight edge, noisy
+    assert np.allclose(rim_centre(bent), bent.mean(axis=0))
+    assert np.allclose(rim_centre(xy), xy.mean(axis=0))
+    assert np.allclose(rim_centre(xy[:5]), xy[:5].mean(axis=0))
