@@ -198,7 +198,7 @@ def _lying_bar(rng: np.random.Generator) -> np.ndarray:
 
 def test_a_patch_of_raised_table_readings_stays_out_of_a_lying_bars_box() -> None:
     # correlated depth noise lifts a patch of the table 6-8 mm, into a thin object's mask beside it: coloured
-    # like the table and under the table threshold, it is left out of the box (without: 3.4 cm wide, not 1.4)
+    # like the table and under the table threshold, it is left out of the box (with it: 3.3 cm wide, not 1.4)
     from omnimanip_cli.perception.plane import Plane
     from omnimanip_cli.perception.segmentation import describe
 
