@@ -869,10 +869,10 @@ def rim_centre(xy: np.ndarray) -> np.ndarray:
         return mean
     c = -0.5 * np.array([d, e])
     r2 = float(c @ c - f)
-    spread = float(np.median(np.linalg.norm(xy - mean, axis=1)))
-    if r2 <= 0 or not 0.6 * spread <= np.sqrt(r2) <= 1.6 * spread or np.linalg.norm(c - mean) > np.sqrt(r2):
+    if r2 <= 0:
         return mean
-    return c
+    r, spread = np.sqrt(r2), float(np.median(np.linalg.norm(xy - mean, axis=1)))
+    return c if 0.6 * spread <= r <= 1.6 * spread and np.linalg.norm(c - mean) <= r else mean
 
 
 def _opening(parts: ObjectParts, s: np.ndarray, centre: np.ndarray | None = None) -> None:

@@ -57,7 +57,7 @@ FOOTPRINT_MIN_NEIGHBOURS = 4
 FOOTPRINT_MIN_DENSITY = 0.1  # of the median neighbour count
 
 
-def dense_footprint(local: np.ndarray, dims: int = 2) -> np.ndarray:
+def dense_readings(local: np.ndarray, dims: int = 2) -> np.ndarray:
     """Mask of the points whose neighbourhood (in the footprint plane, or in 3D with ``dims=3``) is not
     much sparser than the object's: a noisy depth camera leaves stray readings (flying pixels, table
     noise) near an object, and a few of them would stretch its bounding box."""
@@ -83,14 +83,14 @@ def shape_descriptors(points: np.ndarray, plane: Plane, viewpoints: np.ndarray |
     cavity_pts, cavity_views = cavity if cavity is not None else (points, viewpoints)
     T = plane.frame(points.mean(axis=0))
     local = (points - T[:3, 3]) @ T[:3, :3]
-    (cx, cy), (w, h), angle = cv2.minAreaRect(local[dense_footprint(local), :2].astype(np.float32))
+    (cx, cy), (w, h), angle = cv2.minAreaRect(local[dense_readings(local), :2].astype(np.float32))
     a = np.radians(angle)
     d1 = np.array([np.cos(a), np.sin(a)])
     d2 = np.array([-np.sin(a), np.cos(a)])
     if h > w:
         w, h, d1, d2 = h, w, d2, -d1
     # the top from readings with neighbours: a streak of flying pixels above a dish made it 5.3 cm tall for 1.8
-    top = float(max(local[dense_footprint(local, dims=3), 2].max(), 0.0))
+    top = float(max(local[dense_readings(local, dims=3), 2].max(), 0.0))
     axes = np.stack([T[:3, :2] @ d1, T[:3, :2] @ d2, plane.normal], axis=1)
     center = T[:3, 3] + T[:3, :2] @ np.array([cx, cy]) + plane.normal * top / 2.0
     extents = np.array([max(w, 1e-4), max(h, 1e-4), max(top, 1e-4)])

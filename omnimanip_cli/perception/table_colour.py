@@ -48,18 +48,21 @@ class TableColour:
         sigma = 1.4826 * float(np.median(dist))
         return TableColour(median, max(sigmas * sigma, min_tolerance), min_saturation)
 
+    def _distances(self, colors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N,) chromaticity distances of the readings to the table's median and to grey."""
+        chroma = chromaticity(colors)
+        return np.linalg.norm(chroma - self.median, axis=1), np.linalg.norm(chroma - 1.0 / 3.0, axis=1)
+
     def unlike(self, colors: np.ndarray) -> np.ndarray:
         """(N,) bool: readings of a colour that is neither the table's nor grey."""
-        chroma = chromaticity(colors)
-        coloured = np.linalg.norm(chroma - 1.0 / 3.0, axis=1) > self.min_saturation
-        return coloured & (np.linalg.norm(chroma - self.median, axis=1) > self.tolerance)
+        to_table, to_grey = self._distances(colors)
+        return (to_grey > self.min_saturation) & (to_table > self.tolerance)
 
     def like(self, colors: np.ndarray) -> np.ndarray:
         """(N,) bool: readings of the table's colour: within the tolerance of its chromaticity and nearer it
         than grey (a white object's foot is no table reading beside a beige table)."""
-        chroma = chromaticity(colors)
-        to_table = np.linalg.norm(chroma - self.median, axis=1)
-        return (to_table <= self.tolerance) & (to_table < np.linalg.norm(chroma - 1.0 / 3.0, axis=1))
+        to_table, to_grey = self._distances(colors)
+        return (to_table <= self.tolerance) & (to_table < to_grey)
 
     def joins(self, colors: np.ndarray, h: np.ndarray, low: float, high: float, excluded: np.ndarray) -> np.ndarray:
         """(N,) bool: the readings between ``low`` (exclusive) and ``high`` above the plane, not ``excluded``
