@@ -22,16 +22,20 @@ from omnimanip_cli.perception.table_colour import TableColour
 def label_image(cloud: CameraCloud, shape: tuple[int, int], plane: Plane, instance_points: np.ndarray,
                 instance_ids: np.ndarray, *, eps: float, min_height: float,
                 table: TableColour | None = None, colour_min_height: float | None = None,
-                far_edge: np.ndarray | None = None) -> np.ndarray:
+                far_edge: np.ndarray | None = None, table_max_height: float | None = None) -> np.ndarray:
     """int32 (H, W): 0 background, else the id of the instance whose points are nearest the pixel's point.
     Pixels higher than ``min_height`` above the plane may join; with ``table``, those between
     ``colour_min_height`` and ``min_height`` may too where their colour is unlike the table's, unless
-    ``far_edge`` (per pixel, flat) marks them: a flying pixel's colour is a mix."""
+    ``far_edge`` (per pixel, flat) marks them: a flying pixel's colour is a mix; and with ``table_max_height``,
+    pixels of the table's colour at or under that height do not (patches of the table raised by depth noise)."""
     labels = np.zeros(shape[0] * shape[1], np.int32)
     if len(instance_points) == 0 or len(cloud.points) == 0:
         return labels.reshape(shape)
     h = plane.height(cloud.points)
     above = h > min_height
+    if table is not None and table_max_height is not None:
+        raised = above & (h <= table_max_height)
+        above[raised] = ~table.like(cloud.colors[raised])
     if table is not None and colour_min_height is not None:
         excluded = far_edge[cloud.pixels] if far_edge is not None else np.zeros(len(h), bool)
         above |= table.joins(cloud.colors, h, colour_min_height, min_height, excluded)

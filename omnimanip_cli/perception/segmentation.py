@@ -84,21 +84,15 @@ def far_edge_points(fused: FusedCloud, far_images: Sequence[np.ndarray]) -> np.n
 
 def describe(iid: int, points: np.ndarray, colors: np.ndarray, viewpoints: np.ndarray, plane: Plane,
              pixels: dict[str, int], voxel: float, label: str | None = None,
-             frames: Sequence[CameraFrame] | None = None, far_edge: np.ndarray | None = None,
-             table_low: np.ndarray | None = None) -> SegmentedInstance:
+             frames: Sequence[CameraFrame] | None = None, far_edge: np.ndarray | None = None) -> SegmentedInstance:
     """Descriptors of one instance from its fused points (downsampled for the normal estimate).
 
     With ``frames``, an instance seen from one level side only gets its unseen depth estimated and
     bounded by free space (``shape.one_sided``: its depth extent is partly a guess). ``far_edge``: which of
     ``points`` were read on the far side of a depth edge; they are left out of the box (flying pixels
     beside the object) while at least half the points remain, not out of the cavity test (a cup's inside
-    lies on the far side of its rim's edge: without it a Meta-World mug lost its open top). ``table_low``:
-    which of ``points`` are table readings by height and colour (under the table threshold, of the table's
-    colour); left out of the box on the same terms: correlated depth noise raises patches of the
-    table into a thin object's mask (a lying pen read 5.6 cm wide for 1.4)."""
+    lies on the far side of its rim's edge: without it a Meta-World mug lost its open top)."""
     shaped = np.ones(len(points), bool) if far_edge is None else ~np.asarray(far_edge, bool)
-    if table_low is not None:
-        shaped &= ~np.asarray(table_low, bool)
     if shaped.sum() < max(10, len(points) // 2):
         shaped[:] = True
     sub = np.flatnonzero(shaped)[voxel_downsample(points[shaped], voxel / 2.0)]
@@ -118,11 +112,14 @@ def _low_readings(colors: np.ndarray, h: np.ndarray, inside: np.ndarray, far_edg
     """The readings under min_height that may join an instance (:func:`grow_into`): those above mask_min_height
     and, where the table's colour is known, those above colour_min_height whose colour is unlike the table's. A
     stem lying on the table keeps its far end this way, whose readings fall 2-8 mm above the plane. Far-edge
-    readings never join by colour: a flying pixel's colour mixes the object's and the table's."""
+    readings never join by colour: a flying pixel's colour mixes the object's and the table's. Nor do readings
+    of the table's own colour join by height: correlated depth noise lifts patches of the table 6-8 mm, and
+    beside a lying pen they made its mask, and so its mesh, 3.9 cm wide for 1.4 (insert_pen 10235)."""
     low = (h > params.mask_min_height) & (h <= params.min_height) & inside
     if table is None:
         return low
-    return low | table.joins(colors, h, params.colour_min_height, params.mask_min_height, ~inside | far_edge)
+    return (low & ~table.like(colors)) | table.joins(colors, h, params.colour_min_height, params.mask_min_height,
+                                                     ~inside | far_edge)
 
 
 def grow_into(points: np.ndarray, ids: np.ndarray, low: np.ndarray, eps: float, rounds: int = 30
@@ -595,15 +592,14 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
         labels[frame.name] = label_image(camera_cloud(frame), (frame.height, frame.width), plane, instance_points,
                                          instance_ids, eps=max(params.cluster_eps, 1.5 * params.voxel_size),
                                          min_height=params.mask_min_height, table=table,
-                                         colour_min_height=params.colour_min_height, far_edge=far_image)
+                                         colour_min_height=params.colour_min_height, far_edge=far_image,
+                                         table_max_height=params.min_height)
     instances = []
     for iid in range(1, len(kept) + 1):
         keep = instance_mask(fused, frames, labels, iid)
         p, c, v = masked_cloud(fused, frames, keep)
         pixels = {name: int((lab == iid).sum()) for name, lab in labels.items()}
-        table_low = None if table is None else (plane.height(p) <= params.min_height) & table.like(c)
-        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames, far_edge=far[keep],
-                        table_low=table_low)
+        inst = describe(iid, p, c, v, plane, pixels, params.voxel_size, frames=frames, far_edge=far[keep])
         if max(pixels.values()) < params.min_mask_pixels:
             inst.flagged = (f"seen by at most {max(pixels.values())} pixels in any camera "
                             f"(min_mask_pixels={params.min_mask_pixels})")

@@ -196,26 +196,39 @@ def _lying_bar(rng: np.random.Generator) -> np.ndarray:
     return np.vstack([top, *sides]) + rng.normal(0.0, 0.0003, (len(top) + 2 * xs.size, 3))
 
 
-def test_a_patch_of_raised_table_readings_stays_out_of_a_lying_bars_box() -> None:
-    # correlated depth noise lifts a patch of the table 6-8 mm, into a thin object's mask beside it: coloured
-    # like the table and under the table threshold, it is left out of the box (with it: 3.3 cm wide, not 1.4)
+def test_a_patch_of_raised_table_readings_stays_out_of_a_lying_bars_mask_and_box() -> None:
+    # correlated depth noise lifts a patch of the table 6-8 mm beside a thin object: coloured like the table
+    # and under the table threshold, it stays out of the mask even where it lies among the instance's points,
+    # and so out of the box (with it: over 3 cm wide, not 1.4)
+    from omnimanip_cli.perception.masks import label_image
     from omnimanip_cli.perception.plane import Plane
+    from omnimanip_cli.perception.pointcloud import CameraCloud
     from omnimanip_cli.perception.segmentation import describe
+    from omnimanip_cli.perception.table_colour import TableColour
 
     rng = np.random.default_rng(0)
     bar = _lying_bar(rng)
     px, py = np.meshgrid(np.arange(0.0, 0.02, 0.002), np.arange(0.009, 0.027, 0.002))
-    patch = np.c_[px.ravel(), py.ravel(), rng.uniform(0.006, 0.008, px.size)]
+    patch = np.c_[px.ravel(), py.ravel(), rng.uniform(0.0065, 0.008, px.size)]
     points = np.vstack([bar, patch])
-    colors = np.vstack([np.tile([0.8, 0.15, 0.12], (len(bar), 1)), np.tile([0.75, 0.67, 0.56], (len(patch), 1))])
+    beige = [0.75, 0.67, 0.56]
+    colors = np.vstack([np.tile([0.8, 0.15, 0.12], (len(bar), 1)), np.tile(beige, (len(patch), 1))])
     eyes = np.tile([0.3, 0.0, 0.8], (len(points), 1))
     plane = Plane(np.array([0.0, 0.0, 1.0]), 0.0, len(points))
-    table_low = np.r_[np.zeros(len(bar), bool), np.ones(len(patch), bool)]
-    with_patch = describe(1, points, colors, eyes, plane, {"cam": 100}, 0.004)
-    without = describe(1, points, colors, eyes, plane, {"cam": 100}, 0.004, table_low=table_low)
-    assert with_patch.shape.extents[1] > 0.03  # the patch is dense: the footprint filter keeps it
-    assert abs(without.shape.extents[1] - 0.014) < 0.003, without.shape.extents
-    assert abs(without.shape.extents[0] - 0.14) < 0.005
+    table = TableColour(np.array(beige[:2]) / sum(beige), 0.02, 0.03)
+    cloud = CameraCloud("cam", points, colors, np.arange(len(points)))
+    ids = np.ones(len(points), np.int32)
+    widths = []
+    for table_max_height in (None, 0.008):
+        labels = label_image(cloud, (1, len(points)), plane, points, ids, eps=0.006, min_height=0.006, table=table,
+                             table_max_height=table_max_height).reshape(-1)
+        keep = labels == 1
+        inst = describe(1, points[keep], colors[keep], eyes[keep], plane, {"cam": int(keep.sum())}, 0.004)
+        widths.append(float(inst.shape.extents[1]))
+        if table_max_height is not None:
+            assert abs(inst.shape.extents[0] - 0.14) < 0.005
+    assert widths[0] > 0.03  # the patch is dense: the footprint filter alone keeps it
+    assert abs(widths[1] - 0.014) < 0.003, widths
 
 
 def test_a_sparse_streak_of_flying_pixels_does_not_raise_an_objects_top() -> None:

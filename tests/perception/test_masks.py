@@ -40,3 +40,23 @@ def test_a_one_pixel_gap_without_a_reading_inside_an_instance_is_filled():
     seen = read.copy()
     seen[1:4, 3] = True  # read and not the instance: the table seen between two parts
     assert (fill_unread_gaps(labels, seen)[1:4, 3] == 0).all()
+
+
+def test_table_coloured_pixels_raised_under_the_table_height_stay_out_of_a_mask():
+    from omnimanip_cli.perception.masks import label_image
+    from omnimanip_cli.perception.plane import Plane
+    from omnimanip_cli.perception.pointcloud import CameraCloud
+    from omnimanip_cli.perception.table_colour import TableColour
+
+    plane = Plane(np.array([0.0, 0.0, 1.0]), 0.0, 100)
+    table = TableColour(np.array([0.38, 0.34]), 0.02, 0.03)
+    beige, red = [0.67, 0.60, 0.50], [0.8, 0.1, 0.1]
+    # pixel 0: the object (red, 1 cm up); 1: table colour lifted to 7 mm beside it; 2: red at 7 mm (its foot);
+    # 3: table colour at 1.2 cm (above the table height: an object's reading, whatever its colour)
+    points = np.array([[0.0, 0.0, 0.010], [0.004, 0.0, 0.007], [-0.004, 0.0, 0.007], [0.0, 0.004, 0.012]])
+    cloud = CameraCloud("cam", points, np.array([red, beige, red, beige]), np.arange(4))
+    args = dict(eps=0.01, min_height=0.006, table=table)
+    kept = label_image(cloud, (1, 4), plane, points[:1], np.array([1], np.int32), **args, table_max_height=0.008)
+    assert kept.reshape(-1).tolist() == [1, 0, 1, 1]
+    plain = label_image(cloud, (1, 4), plane, points[:1], np.array([1], np.int32), **args)
+    assert plain.reshape(-1).tolist() == [1, 1, 1, 1]

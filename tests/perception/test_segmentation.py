@@ -223,8 +223,9 @@ def test_low_readings_join_by_colour_only_off_far_edges() -> None:
     far = np.array([False, True, False, False, False, False])
     low = _low_readings(colors, h, np.ones(6, bool), far, table, GeometricSegmentParams())
     # green at 4 mm joins; on a far edge, table-coloured or under colour_min_height it does not; above
-    # mask_min_height every reading may, as before
-    assert low.tolist() == [True, False, False, True, True, False]
+    # mask_min_height (and under min_height) any reading but a table-coloured one may: that is the table
+    # lifted by depth noise
+    assert low.tolist() == [True, False, False, True, False, False]
     assert _low_readings(colors, h, np.ones(6, bool), far, None, GeometricSegmentParams()).tolist() == \
         [False, False, False, True, True, False]
 
