@@ -114,7 +114,7 @@ def _low_readings(colors: np.ndarray, h: np.ndarray, inside: np.ndarray, far_edg
     stem lying on the table keeps its far end this way, whose readings fall 2-8 mm above the plane. Far-edge
     readings never join by colour: a flying pixel's colour mixes the object's and the table's. Nor do readings
     of the table's own colour join by height: correlated depth noise lifts patches of the table 6-8 mm, and
-    beside a lying pen they made its mask, and so its mesh, 3.9 cm wide for 1.4 (insert_pen 10235)."""
+    beside a lying pen they made its mask 2.7 cm wide and its mesh 3.2 cm, for 1.4 (insert_pen 10235)."""
     low = (h > params.mask_min_height) & (h <= params.min_height) & inside
     if table is None:
         return low
