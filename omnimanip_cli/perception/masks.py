@@ -34,8 +34,7 @@ def label_image(cloud: CameraCloud, shape: tuple[int, int], plane: Plane, instan
     h = plane.height(cloud.points)
     above = h > min_height
     if table is not None and table_max_height is not None:
-        raised = above & (h <= table_max_height)
-        above[raised] = ~table.like(cloud.colors[raised])
+        above &= ~table.raised(cloud.colors, h, min_height, table_max_height)
     if table is not None and colour_min_height is not None:
         excluded = far_edge[cloud.pixels] if far_edge is not None else np.zeros(len(h), bool)
         above |= table.joins(cloud.colors, h, colour_min_height, min_height, excluded)

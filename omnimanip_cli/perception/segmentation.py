@@ -118,8 +118,8 @@ def _low_readings(colors: np.ndarray, h: np.ndarray, inside: np.ndarray, far_edg
     low = (h > params.mask_min_height) & (h <= params.min_height) & inside
     if table is None:
         return low
-    return (low & ~table.like(colors)) | table.joins(colors, h, params.colour_min_height, params.mask_min_height,
-                                                     ~inside | far_edge)
+    low &= ~table.raised(colors, h, params.mask_min_height, params.min_height)
+    return low | table.joins(colors, h, params.colour_min_height, params.mask_min_height, ~inside | far_edge)
 
 
 def grow_into(points: np.ndarray, ids: np.ndarray, low: np.ndarray, eps: float, rounds: int = 30

@@ -64,6 +64,13 @@ class TableColour:
         to_table, to_grey = self._distances(colors)
         return (to_table <= self.tolerance) & (to_table < to_grey)
 
+    def raised(self, colors: np.ndarray, h: np.ndarray, low: float, high: float) -> np.ndarray:
+        """(N,) bool: the readings between ``low`` (exclusive) and ``high`` above the plane of the table's colour:
+        the table lifted by depth noise (correlated noise raises patches of it 6-8 mm), which joins no object."""
+        sel = (h > low) & (h <= high)
+        sel[sel] = self.like(colors[sel])
+        return sel
+
     def joins(self, colors: np.ndarray, h: np.ndarray, low: float, high: float, excluded: np.ndarray) -> np.ndarray:
         """(N,) bool: the readings between ``low`` (exclusive) and ``high`` above the plane, not ``excluded``
         (far edges: a flying pixel's colour is a mix), whose colour is unlike the table's: those that join an

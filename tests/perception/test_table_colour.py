@@ -33,3 +33,12 @@ def test_a_table_coloured_reading_is_like_the_table_and_a_white_or_green_one_is_
     white, green = np.array([[0.9, 0.9, 0.9]]), np.array([[0.22, 0.54, 0.26]])
     assert not model.like(white)[0]  # nearer grey than the table: a white object's foot stays an object's
     assert not model.like(green)[0]
+
+
+def test_raised_is_a_table_coloured_reading_within_the_height_band() -> None:
+    model = TableColour(np.array([0.38, 0.34]), 0.02, 0.03)
+    beige, green = [0.67, 0.60, 0.50], [0.22, 0.54, 0.26]
+    colors = np.array([beige, beige, beige, green])
+    h = np.array([0.005, 0.007, 0.009, 0.007])
+    # under the band, in it, over it (table-coloured), in it but an object's colour
+    assert model.raised(colors, h, 0.006, 0.008).tolist() == [False, True, False, False]
