@@ -94,3 +94,55 @@ def complete(local: np.ndarray, normals_local: np.ndarray | None, T_world_local:
     if len(extra) == 0:
         kind = "none"
     return CompletedCloud(local=np.concatenate([local, extra]), completion=kind, axis=axis)
+
+
+SUPPORT_BODY_RADIUS = 0.012  # m: footprint parts narrower than ~2.4 cm (a handle, a spout) overhang: no fill
+
+
+def support_fill(local: np.ndarray, T_world_local: np.ndarray, frames: Sequence[CameraFrame], *, voxel: float,
+                 margin: float, gap: float, others_local: np.ndarray | None = None) -> np.ndarray:
+    """Points filling the unseen space between a cloud seen without its foot and the support plane (local z = 0).
+
+    An object rests on the plane: when its lowest seen point is more than ``gap`` above it (a cabinet seen from
+    above shows its top and its drawer's floor, nothing of its sides), the columns under its body are solid down
+    to the plane. Not filled: thin parts of the footprint (a handle's underside is open), columns above another
+    instance's points (the object rests on that one), and any point a camera saw through (free space)."""
+    empty = np.zeros((0, 3))
+    if len(local) < 10 or float(np.percentile(local[:, 2], 1)) <= gap:
+        return empty
+    lo = local[:, :2].min(axis=0)
+    ij = np.floor((local[:, :2] - lo) / voxel).astype(np.int64)
+    shape = tuple(ij.max(axis=0) + 1)
+    lowest = np.full(shape, np.inf)
+    np.minimum.at(lowest, (ij[:, 0], ij[:, 1]), local[:, 2])
+    from scipy import ndimage
+
+    seen = np.isfinite(lowest)
+    closed = ndimage.binary_closing(seen, np.ones((3, 3), bool), border_value=0) | seen
+    r = max(1, int(round(SUPPORT_BODY_RADIUS / voxel)))
+    disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+    body = cv2.morphologyEx(closed.astype(np.uint8), cv2.MORPH_OPEN, disk).astype(bool)
+    # a cell the closing added takes the lowest surface of its neighbours
+    top = np.where(seen, lowest, ndimage.minimum_filter(np.where(seen, lowest, np.inf), size=3))
+    body &= np.isfinite(top)
+    if others_local is not None and len(others_local):
+        oij = np.floor((others_local[:, :2] - lo) / voxel).astype(np.int64)
+        inside = np.all((oij >= 0) & (oij < np.asarray(shape)), axis=1)
+        oij, oz = oij[inside], others_local[inside, 2]
+        below = oz < top[oij[:, 0], oij[:, 1]] - voxel
+        under = np.zeros(shape, bool)
+        under[oij[below, 0], oij[below, 1]] = True
+        body &= ~ndimage.binary_dilation(under, np.ones((3, 3), bool))
+    cells = np.argwhere(body)
+    if len(cells) == 0:
+        return empty
+    heights = top[cells[:, 0], cells[:, 1]]
+    levels = np.maximum(0, np.floor(heights / voxel).astype(np.int64))  # z = 0, voxel, ... below the seen surface
+    rep = np.repeat(np.arange(len(cells)), levels)
+    if len(rep) == 0:
+        return empty
+    z = (np.arange(len(rep)) - np.repeat(np.cumsum(levels) - levels, levels)) * voxel
+    xy = lo + (cells[rep] + 0.5) * voxel
+    fill = np.column_stack([xy, z])
+    world = fill @ T_world_local[:3, :3].T + T_world_local[:3, 3]
+    return fill[~free_space_violations(world, frames, margin)]

@@ -129,6 +129,11 @@ class CompletionMeshParams(_Section):
     free_space_margin: float = Field(0.006, ge=0, description="a completed point this far in front of the "
                                      "observed depth contradicts the view and is dropped, m")
     smoothing: float = Field(0.8, ge=0, description="Gaussian smoothing of the occupancy, in voxels")
+    support_gap: float = Field(0.03, ge=0, description="an instance whose lowest seen point is higher than this "
+                               "above the support plane was seen without its foot (from above, or behind "
+                               "another object): the unseen space under its body, down to the plane, is filled "
+                               "where no camera saw through it and no other instance lies beneath, m")
+    support_fill: bool = Field(True, description="fill under an instance seen without its foot (support_gap)")
 
 
 class GeneratorMeshParams(_Section):

@@ -9,7 +9,7 @@ import numpy as np
 import trimesh
 
 from omnimanip_cli.environment.protocol import CameraFrame
-from omnimanip_cli.perception.completion import Completion, complete
+from omnimanip_cli.perception.completion import Completion, complete, support_fill
 from omnimanip_cli.perception.config import CompletionMeshParams
 from omnimanip_cli.perception.descriptors import view_oriented_normals
 from omnimanip_cli.perception.errors import TooSparseError
@@ -28,8 +28,9 @@ class ReconstructedMesh:
 
 
 def reconstruct(points: np.ndarray, viewpoints: np.ndarray, plane: Plane, frames: Sequence[CameraFrame],
-                params: CompletionMeshParams) -> ReconstructedMesh:
-    """A closed world-frame mesh of one instance; TooSparseError when its cloud cannot carry one."""
+                params: CompletionMeshParams, others: np.ndarray | None = None) -> ReconstructedMesh:
+    """A closed world-frame mesh of one instance; TooSparseError when its cloud cannot carry one.
+    ``others``: the other instances' points (world), under which no unseen foot is filled."""
     sub = voxel_downsample(points, params.voxel_size / 2.0)
     points, viewpoints = points[sub], viewpoints[sub]
     if len(points) < params.min_points:
@@ -39,8 +40,15 @@ def reconstruct(points: np.ndarray, viewpoints: np.ndarray, plane: Plane, frames
     normals = view_oriented_normals(points, viewpoints) @ T[:3, :3]
     cloud = complete(local, normals, T, frames, tolerance=params.symmetry_tolerance, voxel=params.voxel_size,
                      margin=params.free_space_margin)
-    cloud_local = cloud.local[cloud.local[:, 2] > -params.voxel_size]  # nothing below the support plane
     voxel = surface_voxel(local, params.voxel_size)
+    method = "completion+isosurface"
+    if params.support_fill:
+        others_local = None if others is None or not len(others) else (others - T[:3, 3]) @ T[:3, :3]
+        foot = support_fill(cloud.local, T, frames, voxel=voxel, margin=params.free_space_margin,
+                            gap=params.support_gap, others_local=others_local)
+        if len(foot):
+            cloud.local, method = np.concatenate([cloud.local, foot]), "completion+support+isosurface"
+    cloud_local = cloud.local[cloud.local[:, 2] > -params.voxel_size]  # nothing below the support plane
     v_local, faces = closed_surface(cloud_local, voxel, params.smoothing)
     if len(faces) == 0:
         raise TooSparseError("the surface reconstruction produced no triangles")
@@ -48,4 +56,4 @@ def reconstruct(points: np.ndarray, viewpoints: np.ndarray, plane: Plane, frames
     mesh = trimesh.Trimesh(vertices, faces, process=True)
     return ReconstructedMesh(vertices=np.asarray(mesh.vertices), faces=np.asarray(mesh.faces),
                              completion=cloud.completion, watertight=bool(mesh.is_watertight),
-                             method="completion+isosurface")
+                             method=method)

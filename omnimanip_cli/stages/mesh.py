@@ -26,7 +26,7 @@ from omnimanip_cli.errors import StageFailed
 from omnimanip_cli.perception.errors import PerceptionError
 from omnimanip_cli.perception.naming import object_names
 from omnimanip_cli.perception.plane import Plane
-from omnimanip_cli.perception.pointcloud import camera_cloud
+from omnimanip_cli.perception.pointcloud import CameraCloud, camera_cloud
 from omnimanip_cli.perception.reconstruction import ReconstructedMesh, reconstruct
 from omnimanip_cli.reasoning.visual.marks import mark_color
 from omnimanip_cli.stages.base import Stage, StageContext
@@ -44,11 +44,13 @@ class MeshJob:
     masks: dict[str, np.ndarray]
     frames: Sequence[CameraFrame]
     plane: Plane
+    others: np.ndarray | None = None  # the other instances' points (world): nothing unseen is filled above them
 
 
 @register("mesh", "completion")
 def completion_backend(ctx: StageContext, job: MeshJob) -> ReconstructedMesh:
-    return reconstruct(job.points, job.viewpoints, job.plane, job.frames, ctx.config.mesh.completion)
+    return reconstruct(job.points, job.viewpoints, job.plane, job.frames, ctx.config.mesh.completion,
+                       others=job.others)
 
 
 @register("mesh", "oracle", reads_sim=True)
@@ -116,6 +118,7 @@ class MeshStage(Stage):
         backend_name = ctx.config.mesh.backend
         backend = get_backend("mesh", backend_name)
         entries: list[MeshEntry] = []
+        seen = {inst.id: self._points_of(inst.id, frames, clouds, masks) for inst in instances.instances}
         for inst in instances.instances:
             name = files[inst.id]
             role = plan[inst.id].role if inst.id in plan else None
@@ -124,14 +127,10 @@ class MeshStage(Stage):
                 entries.append(MeshEntry(**base, file="", vertices=0, faces=0, watertight=False, method="none",
                                          flagged=f"segment flagged it: {inst.flagged}"))
                 continue
-            pts, eyes = [], []
-            for f in frames:
-                c = clouds[f.name]
-                hit = masks[f.name].reshape(-1)[c.pixels] == inst.id
-                pts.append(c.points[hit])
-                eyes.append(np.repeat(np.asarray(f.T_world_cam, float)[None, :3, 3], int(hit.sum()), axis=0))
-            job = MeshJob(inst.id, name, np.concatenate(pts), np.concatenate(eyes),
-                          {cam: m == inst.id for cam, m in masks.items()}, frames, plane)
+            points, eyes = seen[inst.id]
+            others = [p for iid, (p, _) in seen.items() if iid != inst.id]
+            job = MeshJob(inst.id, name, points, eyes, {cam: m == inst.id for cam, m in masks.items()}, frames,
+                          plane, others=np.concatenate(others) if others else None)
             ctx.progress(f"mesh: {name} ({len(job.points)} points)")
             try:
                 mesh = backend(ctx, job)
@@ -151,6 +150,18 @@ class MeshStage(Stage):
             reasons = "; ".join(f"{e.label}: {e.flagged}" for e in entries) or "no instances"
             raise StageFailed(f"mesh: no instance could be meshed ({reasons})")
         write_artifact(ctx.out / "meshes.json", MeshesArtifact(backend=backend_name, meshes=entries))
+
+    @staticmethod
+    def _points_of(instance_id: int, frames: Sequence[CameraFrame], clouds: dict[str, CameraCloud],
+                   masks: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """An instance's fused points (world) and the eye that saw each."""
+        pts, eyes = [], []
+        for f in frames:
+            c = clouds[f.name]
+            hit = masks[f.name].reshape(-1)[c.pixels] == instance_id
+            pts.append(c.points[hit])
+            eyes.append(np.repeat(np.asarray(f.T_world_cam, float)[None, :3, 3], int(hit.sum()), axis=0))
+        return np.concatenate(pts), np.concatenate(eyes)
 
     def log(self, run: RunDir, rec: Recorder) -> None:
         meshes = read_artifact(run.stage_dir(self.name) / "meshes.json", MeshesArtifact)
