@@ -68,6 +68,7 @@ class ObjectParts:
     front_depth: float | None = None  # the body's depth along ``front``, m
     protrusion_depth: float | None = None  # how far a part sticks out ahead of the body's front face, m
     handle_reach: float | None = None  # how far the handle stands out of the body's front, m
+    open_depth: float | None = None  # how far an open part behind the front (a drawer's inside, seen) reaches, m
     boxy: bool = False  # the body seen from above is a box (a cabinet), not round (a vessel)
     hinge: Hinge | None = None
     notes: list[str] = field(default_factory=list)
@@ -290,15 +291,24 @@ def _side_groups(points: np.ndarray, center: np.ndarray) -> list[np.ndarray]:
     return [g for g, _ in groups]
 
 
+SOLID_SHARE = 0.8  # a footprint whose opening before filling keeps this share of the filled one's is solid
+
+
 def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Which samples belong to the main body (not to a part narrower than it) and its centre, and the radius
     of the disc that told them apart: seen from above, a morphological opening with a disc a third of the
     body's width keeps the body and drops the parts (a handle, a spout, a bar)."""
     px = max(0.0025, float(max(extents[:2])) / 160.0)
     occ, lo = _grid(s[:, :2], px)
-    occ = _fill(occ)
     radius = int(round(np.clip(0.3 * short, 0.01, 0.035) / px))
+    solid = cv2.morphologyEx(cv2.morphologyEx(occ, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8)), cv2.MORPH_OPEN,
+                             _disk(radius))
+    occ = _fill(occ)
     body = cv2.morphologyEx(occ, cv2.MORPH_OPEN, _disk(radius))
+    if solid.sum() >= SOLID_SHARE * body.sum() and _boxy(np.argwhere(solid > 0).astype(float))[0]:
+        # a box seen solid from above: its body is what survives the opening before any hole is filled (a loop
+        # handle's inside, filled, would stay on the body as a bump: a cabinet seen from above, close_drawer)
+        body = _fill(solid)
     n, lab, stats, _ = cv2.connectedComponentsWithStats(body, connectivity=8)
     rows, cols = _pixels_of(s[:, :2], lo, px, occ.shape)
     if n <= 1:
@@ -324,6 +334,16 @@ def _boxy(points_xy: np.ndarray) -> tuple[bool, np.ndarray | None]:
     a = np.radians(angle)
     sides = np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])
     return area / (w * h) > BOXY, sides
+
+
+def _in_rectangle(xy: np.ndarray, footprint_xy: np.ndarray, margin: float) -> np.ndarray:
+    """Which of ``xy`` lie inside the minimum-area rectangle of ``footprint_xy`` (grown by ``margin``)."""
+    (cx, cy), (w, h), angle = cv2.minAreaRect(footprint_xy.astype(np.float32))
+    a = np.radians(angle)
+    d = xy - np.array([cx, cy])
+    u = d @ np.array([np.cos(a), np.sin(a)])
+    v = d @ np.array([-np.sin(a), np.cos(a)])
+    return (np.abs(u) <= w / 2 + margin) & (np.abs(v) <= h / 2 + margin)
 
 
 def _snap_to_side(u: np.ndarray, sides: np.ndarray) -> np.ndarray:
@@ -357,6 +377,11 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
     body_top = float(body_pts[:, 2].max())
     boxy, sides = _boxy(body_pts[:, :2])  # a box carries handles, never a spout (a vessel is round)
     parts.boxy = boxy
+    if boxy:
+        # the opening rounded off the box's corners: they are the box's, not parts (a long box's front corners lie
+        # within SIDE_DEG of its handle and would join it)
+        on_body |= _in_rectangle(s[:, :2], body_pts[:, :2], margin=0.002)
+        body_pts = s[on_body]
     found: list[PointCandidate] = []
     outer_heights: list[float] = []  # each part's outer end: mean height
     tips: list[np.ndarray] = []
@@ -502,6 +527,43 @@ def _protrusion_depth(body_pts: np.ndarray, front: np.ndarray) -> float:
         if len(sl) >= 3 and float(sl[:, 2].max()) >= 0.85 * top:
             full_front = a + step
     return max(0.0, hi - full_front)
+
+
+OPEN_LOW = 0.8  # of the top's height: a slice whose seen surface lies mostly lower is open (a drawer's floor)
+OPEN_MIN = 0.03  # m: a shorter low run is a groove or noise, not an open drawer
+FRONT_PLATE_MAX = 0.035  # m: high slices allowed between the front face and the open run (the front plate)
+
+
+def _open_depth(observed: np.ndarray, front: np.ndarray, face_t: float, step: float = 0.01) -> float | None:
+    """How far an open part reaches back from the body's front face: seen from above, an open drawer shows its
+    floor between its front plate and the carcass top (the mesh cannot tell: a drawer's walls are as high as
+    the carcass). The seen points in 1 cm slices from the front face backwards: the first run of at least
+    ``OPEN_MIN`` of slices whose median height is under ``OPEN_LOW`` of the top, beginning within
+    ``FRONT_PLATE_MAX`` of the face (a front face seen at a slant may make a shorter low run before it); None
+    without one, or when it reaches the back (an open box, not a drawer)."""
+    t = observed @ front
+    top = float(np.percentile(observed[:, 2], 98))
+    if top <= 0:
+        return None
+    low: list[bool] = []
+    a = face_t
+    while a - step >= float(t.min()):
+        sl = observed[(t >= a - step) & (t < a)]
+        low.append(len(sl) >= 5 and float(np.median(sl[:, 2])) < OPEN_LOW * top)
+        a -= step
+    need = int(round(OPEN_MIN / step))
+    k = 0
+    while k < len(low) and k * step <= FRONT_PLATE_MAX:
+        if not low[k]:
+            k += 1
+            continue
+        end = k
+        while end < len(low) and low[end]:
+            end += 1
+        if end - k >= need:
+            return None if end == len(low) else float(end * step)
+        k = end
+    return None
 
 
 def _top_part(parts: ObjectParts, s: np.ndarray) -> None:
@@ -791,6 +853,9 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
         in_part = _protrusions(parts, s, short, seen)
         if not any("handle" in c.tags for c in parts.candidates) and seen is not None and len(seen) >= 200:
             _handle_from_observed(parts, seen, short)
+        face = parts.get("front_face")
+        if parts.boxy and face is not None and parts.front is not None and seen is not None and len(seen) >= 100:
+            parts.open_depth = _open_depth(seen, parts.front, float(face.p @ parts.front))
         if (~in_part).sum() >= 0.5 * len(s):
             body = s[~in_part]  # a spout rising above the rim must not move the opening or the top
         body = _away_from_parts(body, parts)

@@ -258,3 +258,34 @@ def test_a_straight_rim_edge_keeps_its_mean() -> None:
     assert np.allclose(rim_centre(bent), bent.mean(axis=0))
     assert np.allclose(rim_centre(xy), xy.mean(axis=0))
     assert np.allclose(rim_centre(xy[:5]), xy[:5].mean(axis=0))
+
+
+def _cabinet_seen_from_above(open_by: float) -> tuple[trimesh.Trimesh, np.ndarray]:
+    """A cabinet 28 cm deep (x from -0.14 to 0.14), its top drawer out by ``open_by`` with a bar handle, as a mesh
+    filled down to the table, and the points a camera straight above saw: the carcass top at 20 cm, the drawer's
+    floor at 12 cm, its 1.5 cm front plate's top at 20 cm."""
+    front = 0.14 + open_by
+    mesh = _union(_box((0.28 + open_by, 0.28, 0.2), (open_by / 2, 0, 0.1)),
+                  _box((0.035, 0.012, 0.012), (front + 0.0175, 0.05, 0.175)),
+                  _box((0.035, 0.012, 0.012), (front + 0.0175, -0.05, 0.175)),
+                  _box((0.012, 0.112, 0.012), (front + 0.029, 0, 0.175)))
+    xs, ys = np.meshgrid(np.arange(-0.14, front, 0.004), np.arange(-0.13, 0.13, 0.004))
+    x, y = xs.ravel(), ys.ravel()
+    z = np.where((x > 0.14) & (x < front - 0.015) & (np.abs(y) < 0.12), 0.12, 0.2)
+    bar = np.column_stack([np.full(28, front + 0.029), np.linspace(-0.055, 0.055, 28), np.full(28, 0.181)])
+    return mesh, np.concatenate([np.column_stack([x, y, z]), bar])
+
+
+def test_an_open_drawer_seen_from_above_reaches_as_far_back_as_its_floor_is_seen() -> None:
+    mesh, seen = _cabinet_seen_from_above(0.12)
+    parts = object_parts(np.asarray(mesh.vertices), np.asarray(mesh.faces), open_top=False, observed=seen)
+    assert parts.front is not None and parts.front[0] > 0.9  # the side carrying the handle
+    assert parts.open_depth is not None and abs(parts.open_depth - 0.12) <= 0.015
+    # the box is long (42 cm): its corners, rounded off by the opening, stay the box's and do not pull the handle
+    # aside, and the loop the handle makes with the front is no bump of the body
+    handle = parts.get("handle")
+    assert handle is not None and abs(handle.p[1]) < 0.01
+    assert parts.handle_reach is not None and parts.handle_reach >= 0.03
+    mesh, seen = _cabinet_seen_from_above(0.0)  # closed: its top is the carcass top all the way
+    parts = object_parts(np.asarray(mesh.vertices), np.asarray(mesh.faces), open_top=False, observed=seen)
+    assert parts.front is not None and parts.open_depth is None

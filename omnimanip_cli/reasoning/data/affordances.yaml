@@ -115,12 +115,13 @@ constraints:
 # perceived geometry: down / up (the object's -z / +z), front (out of the side carrying the handle), back
 # (into it), the hinge line. Travel rules: value (m or degrees), front_depth (a factor of the body's depth
 # along its front), protrusion (how far a part sticks out of the body's front, plus ``add``), handle_reach (how
-# far the handle stands out of the body's front, less a bar handle's own standoff of about 3.5 cm), hinge_close
-# (the part's opening angle, back to closed), hinge_open (``value`` degrees further open).
+# far the handle stands out of the body's front, less a bar handle's own standoff of about 3.5 cm; with
+# ``open_depth: true`` at least as far as an open part seen behind the front reaches, a drawer's inside seen from
+# above, plus ``open_add``), hinge_close (the part's opening angle, back to closed), hinge_open (``value`` degrees further open).
 motions:
   press: {line: {axis: down, travel: {rule: value, value: 0.009}}}
   push:
-    line: {axis: back, travel: {rule: handle_reach, standoff: 0.035, min: 0.02}}
+    line: {axis: back, travel: {rule: handle_reach, standoff: 0.035, min: 0.02, open_depth: true, open_add: 0.01}}
     hinge: {travel: {rule: hinge_close}}
   pull: {line: {axis: front, travel: {rule: front_depth, factor: 0.5}}}
   rotate:

@@ -37,6 +37,14 @@ def _travel(rule: dict[str, Any], obj: PerceivedObject) -> tuple[float, str]:
         if parts.handle_reach is None:
             raise MotionUnknown(f"{obj.label}: no handle was found, so how far it stands out is unknown")
         t = max(parts.handle_reach - float(rule.get("standoff", 0.0)), float(rule.get("min", 0.0)))
+        if rule.get("open_depth") and parts.open_depth is not None:
+            # seen from above the open drawer stands on a full-height body: its open inside says how far it is out
+            # (measured in 1 cm slices: ``open_add`` pushes on past the slice, against the closed drawer's stop)
+            t_open = parts.open_depth + float(rule.get("open_add", 0.0))
+            if t_open > t:
+                return t_open, (f"the open part behind the front reaches {100 * parts.open_depth:.1f} cm back, plus "
+                                f"{100 * float(rule.get('open_add', 0.0)):.1f} (the handle stands only "
+                                f"{100 * parts.handle_reach:.1f} cm out)")
         return t, (f"the handle stands {100 * parts.handle_reach:.1f} cm out of the body's front, "
                    f"{100 * float(rule.get('standoff', 0.0)):.1f} cm of which is its own standoff")
     if kind in ("hinge_close", "hinge_open"):
