@@ -307,7 +307,8 @@ def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray,
     body = cv2.morphologyEx(occ, cv2.MORPH_OPEN, _disk(radius))
     if solid.sum() >= SOLID_SHARE * body.sum() and _boxy(np.argwhere(solid > 0).astype(float))[0]:
         # a box seen solid from above: its body is what survives the opening before any hole is filled (a loop
-        # handle's inside, filled, would stay on the body as a bump: a cabinet seen from above, close_drawer)
+        # handle's inside, filled, would stay on the body as a bump: a cabinet seen from above, close_drawer).
+        # In practice this acts on the seen points (_handle_from_observed): a mesh's samples are too sparse
         body = _fill(solid)
     n, lab, stats, _ = cv2.connectedComponentsWithStats(body, connectivity=8)
     rows, cols = _pixels_of(s[:, :2], lo, px, occ.shape)

@@ -116,8 +116,9 @@ constraints:
 # (into it), the hinge line. Travel rules: value (m or degrees), front_depth (a factor of the body's depth
 # along its front), protrusion (how far a part sticks out of the body's front, plus ``add``), handle_reach (how
 # far the handle stands out of the body's front, less a bar handle's own standoff of about 3.5 cm; with
-# ``open_depth: true`` at least as far as an open part seen behind the front reaches, a drawer's inside seen from
-# above, plus ``open_add``), hinge_close (the part's opening angle, back to closed), hinge_open (``value`` degrees further open).
+# ``open_depth: true`` at least as far as an open part seen behind the front reaches, a drawer's inside seen
+# from above, plus ``open_add``), hinge_close (the part's opening angle, back to closed), hinge_open (``value``
+# degrees further open).
 motions:
   press: {line: {axis: down, travel: {rule: value, value: 0.009}}}
   push:
