@@ -41,14 +41,14 @@ def reconstruct(points: np.ndarray, viewpoints: np.ndarray, plane: Plane, frames
     cloud = complete(local, normals, T, frames, tolerance=params.symmetry_tolerance, voxel=params.voxel_size,
                      margin=params.free_space_margin)
     voxel = surface_voxel(local, params.voxel_size)
-    method = "completion+isosurface"
+    cloud_local, method = cloud.local, "completion+isosurface"
     if params.support_fill:
         others_local = None if others is None or not len(others) else (others - T[:3, 3]) @ T[:3, :3]
-        foot = support_fill(cloud.local, T, frames, voxel=voxel, margin=params.free_space_margin,
+        foot = support_fill(cloud_local, T, frames, voxel=voxel, margin=params.free_space_margin,
                             gap=params.support_gap, others_local=others_local)
         if len(foot):
-            cloud.local, method = np.concatenate([cloud.local, foot]), "completion+support+isosurface"
-    cloud_local = cloud.local[cloud.local[:, 2] > -params.voxel_size]  # nothing below the support plane
+            cloud_local, method = np.concatenate([cloud_local, foot]), "completion+support+isosurface"
+    cloud_local = cloud_local[cloud_local[:, 2] > -params.voxel_size]  # nothing below the support plane
     v_local, faces = closed_surface(cloud_local, voxel, params.smoothing)
     if len(faces) == 0:
         raise TooSparseError("the surface reconstruction produced no triangles")

@@ -119,6 +119,8 @@ class MeshStage(Stage):
         backend = get_backend("mesh", backend_name)
         entries: list[MeshEntry] = []
         seen = {inst.id: self._points_of(inst.id, frames, clouds, masks) for inst in instances.instances}
+        every_point = np.concatenate([p for p, _ in seen.values()]) if seen else np.zeros((0, 3))
+        owner = np.concatenate([np.full(len(p), iid) for iid, (p, _) in seen.items()]) if seen else np.zeros(0, int)
         for inst in instances.instances:
             name = files[inst.id]
             role = plan[inst.id].role if inst.id in plan else None
@@ -128,9 +130,9 @@ class MeshStage(Stage):
                                          flagged=f"segment flagged it: {inst.flagged}"))
                 continue
             points, eyes = seen[inst.id]
-            others = [p for iid, (p, _) in seen.items() if iid != inst.id]
+            others = every_point[owner != inst.id]
             job = MeshJob(inst.id, name, points, eyes, {cam: m == inst.id for cam, m in masks.items()}, frames,
-                          plane, others=np.concatenate(others) if others else None)
+                          plane, others=others if len(others) else None)
             ctx.progress(f"mesh: {name} ({len(job.points)} points)")
             try:
                 mesh = backend(ctx, job)
