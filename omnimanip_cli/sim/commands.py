@@ -66,6 +66,8 @@ def capture(
     size: str = typer.Option("640x480", "--size", help="Image size WIDTHxHEIGHT (at least 64x64)."),
     depth_noise: str = typer.Option("realsense", "--depth-noise",
                                     help="Sensor model: none (exact render), realsense (D435-class), heavy."),
+    wrist: str = typer.Option("look", "--wrist", help="look: the hand turns so that the wrist camera sees the "
+                              "workspace; home: the arm stays at home (its wrist camera sees the table)."),
 ) -> None:
     """Write RUN/observation/ and the privileged RUN/sim/ (ground truth, scene, masks, meshes)."""
     _check_task(task)
@@ -76,8 +78,12 @@ def capture(
 
     if depth_noise not in NOISE_LEVELS:
         raise _bad_input(f"depth noise: {depth_noise!r} is not one of {', '.join(NOISE_LEVELS)}")
+    from omnimanip_cli.sim.capture import WRIST_MODES
+
+    if wrist not in WRIST_MODES:
+        raise _bad_input(f"wrist: {wrist!r} is not one of {', '.join(WRIST_MODES)}")
     result = do_capture(task, seed, out, elevation=elevation, azimuth=azimuth, image_size=image_size,
-                        depth_noise=depth_noise)
+                        depth_noise=depth_noise, wrist=wrist)
     typer.echo(f"captured {task} seed {seed} into {result.run_dir} ({len(result.files)} files, "
                f"depth noise {depth_noise})")
 

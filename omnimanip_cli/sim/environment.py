@@ -162,6 +162,21 @@ class SimEnvironment(Environment):
         return self.state.gripper_opening()
 
     # -- simulator extras ---------------------------------------------------------------------
+    def place_arm(self, q: np.ndarray) -> None:
+        """Put the arm at joints ``q`` without physics (a capture's look; nothing else moves) and hold it there."""
+        model, data = self._require()
+        q = np.asarray(q, dtype=float)
+        if q.shape != (len(robot.ARM_JOINTS),) or not np.all(np.isfinite(q)):
+            raise SimConfigError(f"q: expected {len(robot.ARM_JOINTS)} finite joint angles, got shape {q.shape}")
+        state = SimState(model, data)
+        for name, value in zip(robot.ARM_JOINTS, q, strict=True):
+            state.set_joint_value(name, float(value))
+        mujoco.mj_forward(model, data)
+        self.tracker = JointTracker(model, q)
+        self.tracker.set_goal(q, self._gripper_command)
+        self._q_goal = q.copy()
+        self._target = state.tcp_pose()
+
     @property
     def model(self) -> mujoco.MjModel:
         return self._require()[0]

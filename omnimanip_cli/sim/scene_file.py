@@ -6,7 +6,12 @@ Layout (schema ``omnimanip/sim_scene`` v1)::
      "camera": {"elevation_deg": 45, "azimuth_deg": 0, "azimuth_jitter_deg": 20, "distance": 1.05,
                 "effective": {azimuth_deg, elevation_deg, distance, target, fovy_deg}},
      "image_size": [640, 480], "cameras": ["third_person", "wrist"],
-     "params": {... the task's generated parameters ...}, "mjcf_sha256": "..."}
+     "params": {... the task's generated parameters ...}, "mjcf_sha256": "...",
+     "depth_noise": "realsense",
+     "wrist_look": {elevation_deg, distance, arm_q, camera_position} or null}
+
+``wrist_look``: where the capture put the arm so that the wrist camera saw the workspace (``sim.look``), null
+when the arm stayed at home; a rebuilt scene starts at home either way.
 
 The rebuild regenerates the scene from (task, seed) and refuses it when the generated parameters
 differ from the stored ones (the task code changed since the capture).

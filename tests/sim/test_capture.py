@@ -69,3 +69,27 @@ def test_capture_validates_and_names_its_expected_stages(run_dir: Path) -> None:
     gt = json.loads((run_dir / "sim" / "ground_truth.json").read_text())
     assert gt["expected_stages"] == [{"action": "grasp", "active": None, "passive": "cup"},
                                      {"action": "lift", "active": "cup", "passive": "dish"}]
+
+
+def test_the_wrist_camera_looks_at_the_task_objects_unless_told_home(run_dir: Path, tmp_path: Path) -> None:
+    gt = json.loads((run_dir / "sim" / "ground_truth.json").read_text())
+    scene = json.loads((run_dir / "sim" / "scene.json").read_text())
+    assert scene["wrist_look"]["elevation_deg"] > 45 and len(scene["wrist_look"]["arm_q"]) == 7
+    labels = np.load(run_dir / "sim" / "masks_wrist.npz")["labels"]
+    assert {"cup", "dish"} <= {gt["mask_labels"][str(v)] for v in np.unique(labels) if v != 0}
+    obs = read_observation(run_dir)
+    assert np.linalg.norm(obs.cameras["wrist"].T_world_cam[:3, 3] - scene["wrist_look"]["camera_position"]) < 2e-3
+
+    home = tmp_path / "home"
+    capture("pick_cup_on_dish", 2, home, elevation=60.0, azimuth=10.0, image_size=(96, 72), wrist="home")
+    assert json.loads((home / "sim" / "scene.json").read_text())["wrist_look"] is None
+    labels = np.load(home / "sim" / "masks_wrist.npz")["labels"]
+    assert not ({"cup", "dish"} <= {gt["mask_labels"][str(v)] for v in np.unique(labels) if v != 0})
+
+
+def test_capture_refuses_an_unknown_wrist_mode(tmp_path: Path) -> None:
+    from omnimanip_cli.sim.errors import SimConfigError
+
+    with pytest.raises(SimConfigError, match="wrist: 'side' is not one of look, home"):
+        capture("pick_cup_on_dish", 2, tmp_path / "x", image_size=(96, 72), wrist="side")
+    assert not (tmp_path / "x").exists()
