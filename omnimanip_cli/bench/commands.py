@@ -67,6 +67,9 @@ def trials(
                                        "default none)"),
     perturb: str = typer.Option("0", "--perturb", help="mid-episode displacement of the last stage's target, cm "
                                 "(0: none; several separated by commas sweep them)"),
+    wrist: str = typer.Option("look", "--wrist", help="the wrist camera at the capture: look (the hand turned "
+                              "to see the workspace), home (arm at home: third-person view only); both "
+                              "separated by a comma compare them"),
     config: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
     set_: list[str] = typer.Option([], "--set", help="config override section.key=value (repeatable)"),
     out: Path = typer.Option(Path("runs/bench"), "--out", help="DIR: report.json, report.md, plots/, and the "
@@ -117,6 +120,11 @@ def trials(
     if wrong or not noises:
         raise typer.BadParameter(f"{(wrong or [depth_noise])[0]!r} is not one of {', '.join(NOISE_LEVELS)}",
                                  param_hint="--depth-noise")
+    from omnimanip_cli.sim.capture import WRIST_MODES
+
+    wrists = _split(wrist)
+    if not wrists or any(w not in WRIST_MODES for w in wrists):
+        raise typer.BadParameter(f"{wrist!r}: each must be one of {', '.join(WRIST_MODES)}", param_hint="--wrist")
     if keep not in KEEP:
         raise typer.BadParameter(f"{keep!r} is not one of {', '.join(KEEP)}", param_hint="--keep")
     if executor not in EXECUTORS:
@@ -125,7 +133,7 @@ def trials(
     try:
         image_size = parse_size(size)
         cfg = resolve_config(config, set_)
-        conds = conditions(ablations, elevs, noises, perturbs)
+        conds = conditions(ablations, elevs, noises, perturbs, wrists)
         specs = trial_matrix(cfg, conds, chosen, list(range(seed_start, seed_start + trials_)), image_size,
                              str(out.resolve()), keep)  # absolute: a Ray worker may start elsewhere
     except SimConfigError as e:

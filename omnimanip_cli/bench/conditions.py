@@ -11,7 +11,10 @@ user's config (``--config``/``--set``) and to capture settings (camera elevation
 - elevation: the third-person camera's, degrees (Table 2's viewpoint sweep);
 - depth noise: none, realsense, heavy, for the capture and every observation during the episode;
 - perturb: a mid-episode displacement of the last stage's passive object by this many centimetres
-  (execute.sim.displace, an evaluation device of the simulator).
+  (execute.sim.displace, an evaluation device of the simulator);
+- wrist: the wrist camera at the capture, ``look`` (the hand turned to look at the workspace, the default)
+  or ``home`` (the arm at home: the wrist camera sees bare table, so the third-person camera alone sees
+  the objects).
 
 A trial is keyed by task, seed and the hash of everything that can change its outcome (the resolved config
 and the capture settings), so a rerun of the same command skips finished trials.
@@ -70,6 +73,7 @@ class Condition:
     elevation: float = 45.0
     depth_noise: str = "realsense"
     perturb_cm: float = 0.0
+    wrist: str = "look"
 
     def overrides(self) -> tuple[str, ...]:
         out = ablation_overrides(self.ablation)
@@ -81,6 +85,8 @@ class Condition:
         parts = [self.ablation, f"elev {self.elevation:g}", f"noise {self.depth_noise}"]
         if self.perturb_cm > 0:
             parts.append(f"perturb {self.perturb_cm:g} cm")
+        if self.wrist != "look":
+            parts.append(f"wrist {self.wrist}")
         return ", ".join(parts)
 
 
@@ -123,21 +129,23 @@ def condition_config(base: RunConfig, condition: Condition) -> RunConfig:
 
 
 def config_hash(config: RunConfig, condition: Condition, image_size: tuple[int, int]) -> str:
-    capture = {"elevation": condition.elevation, "depth_noise": condition.depth_noise, "image_size": list(image_size)}
+    capture = {"elevation": condition.elevation, "depth_noise": condition.depth_noise, "image_size": list(image_size),
+               "wrist": condition.wrist}
     return sha256_json({"config": config.model_dump(mode="json"), "capture": capture})[:HASH_CHARS]
 
 
 def conditions(ablations: list[str], elevations: list[float], depth_noises: list[str],
-               perturbs_cm: list[float]) -> list[Condition]:
+               perturbs_cm: list[float], wrists: tuple[str, ...] | list[str] = ("look",)) -> list[Condition]:
     """Every combination, ablations outermost (a table's columns), duplicates removed."""
     out: list[Condition] = []
     for a in ablations:
         for e in elevations:
             for n in depth_noises:
                 for p in perturbs_cm:
-                    c = Condition(canonical_ablation(a), float(e), n, float(p))
-                    if c not in out:
-                        out.append(c)
+                    for w in wrists:
+                        c = Condition(canonical_ablation(a), float(e), n, float(p), w)
+                        if c not in out:
+                            out.append(c)
     return out
 
 

@@ -113,7 +113,7 @@ def run_spec(spec: TrialSpec) -> dict[str, Any]:
             return {**record, "status": "not_applicable", "success": False, "reason": why, "wall_seconds": 0.0}
         c = spec.condition
         result = run_trial(spec.task, spec.seed, Path(spec.run_dir), spec.run_config(), elevation=c.elevation,
-                           image_size=spec.image_size, depth_noise=c.depth_noise)
+                           image_size=spec.image_size, depth_noise=c.depth_noise, wrist=c.wrist)
         run = RunDir(Path(spec.run_dir))
         record.update(result.to_json())
         record.update(stages=stage_outcomes(run), execution_stages=execution_stages(run),

@@ -26,7 +26,7 @@ from omnimanip_cli.bench import paper
 from omnimanip_cli.bench.trials import ARTICULATED, PLANNING, RIGID, TrialResult, summarise
 
 Table = dict[str, Any]
-DIMENSIONS = ("ablation", "elevation", "depth_noise", "perturb_cm", "image_size", "base_hash")
+DIMENSIONS = ("ablation", "elevation", "depth_noise", "perturb_cm", "image_size", "base_hash", "wrist")
 GROUPS = (("rigid", RIGID), ("articulated", ARTICULATED))
 _RESULT_FIELDS = {f.name for f in fields(TrialResult)}
 
@@ -39,6 +39,7 @@ class Setting:
     perturb_cm: float
     image_size: tuple[int, ...]
     base_hash: str
+    wrist: str = "look"
 
     def without(self, dim: str) -> tuple[Any, ...]:
         return tuple(getattr(self, d) for d in DIMENSIONS if d != dim)
@@ -47,7 +48,8 @@ class Setting:
 def setting_of(record: dict[str, Any]) -> Setting:
     return Setting(record.get("ablation", "none"), float(record.get("elevation", 45.0)),
                    record.get("depth_noise", "realsense"), float(record.get("perturb_cm", 0.0)),
-                   tuple(record.get("image_size") or ()), record.get("base_hash", ""))
+                   tuple(record.get("image_size") or ()), record.get("base_hash", ""),
+                   record.get("wrist", "home"))  # trials recorded before the wrist look had the arm at home
 
 
 def counted(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -150,6 +152,8 @@ def _fixed(dim: str, key: tuple[Any, ...], multi_base: bool) -> str:
             parts.append(f"elevation {value:g} deg")
         elif name == "depth_noise":
             parts.append(f"depth noise {value}")
+        elif name == "wrist":
+            parts.append(f"wrist camera at {value}")
         else:
             parts.append(f"ablation {value}")
     return ", ".join(parts)
@@ -431,6 +435,8 @@ def _label(s: Setting, multi_base: bool) -> str:
     text = f"{s.ablation}, {s.elevation:g} deg, {s.depth_noise}"
     if s.perturb_cm:
         text += f", displacement {s.perturb_cm:g} cm"
+    if s.wrist != "look":
+        text += f", wrist {s.wrist}"
     if multi_base:
         text += f", config {s.base_hash[:8]}"
     return text

@@ -66,7 +66,7 @@ def _execution_failure(ex: ExecutionArtifact) -> tuple[str, str]:
 
 
 def run_trial(task: str, seed: int, run_dir: Path, config: RunConfig, *, elevation: float,
-              image_size: tuple[int, int], depth_noise: str = "realsense",
+              image_size: tuple[int, int], depth_noise: str = "realsense", wrist: str = "look",
               progress: Callable[[str], None] = lambda m: None) -> TrialResult:
     """Capture, all stages, execution; never raises for a failed stage (that is the trial's result)."""
     from omnimanip_cli import runner
@@ -74,7 +74,7 @@ def run_trial(task: str, seed: int, run_dir: Path, config: RunConfig, *, elevati
 
     if run_dir.exists():
         shutil.rmtree(run_dir)
-    capture(task, seed, run_dir, elevation=elevation, image_size=image_size, depth_noise=depth_noise)
+    capture(task, seed, run_dir, elevation=elevation, image_size=image_size, depth_noise=depth_noise, wrist=wrist)
     run = RunDir(run_dir)
     write_text_atomic(run.config_path, dump_config(config))
     result = TrialResult(task=task, seed=seed, run_dir=str(run_dir), success=False)

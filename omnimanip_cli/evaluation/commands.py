@@ -46,7 +46,8 @@ def print_table(result: dict[str, Any]) -> None:
     from rich.table import Table
 
     table = Table(title=f"perception, elevation {result['elevation']:g} deg, {result['image_size'][0]}x"
-                        f"{result['image_size'][1]}, depth noise {result.get('depth_noise', '?')}, seeds "
+                        f"{result['image_size'][1]}, depth noise {result.get('depth_noise', '?')}, "
+                        f"wrist camera at {result.get('wrist', 'home')}, seeds "
                         f"{seed_text(result.get('seeds', []))} ({result.get('seed_set', '?')}); cells: median / "
                         "p90 (objects failed)")
     for title in ("task", "captures", "stage failed", "plan acc", "objects"):
@@ -69,6 +70,13 @@ def print_table(result: dict[str, Any]) -> None:
                       f"{metric_cell(apart, 'up_err_deg', '{:.1f}')} deg, rotation "
                       f"{metric_cell(apart, 'rot_err_deg', '{:.1f}')} deg, mask IoU "
                       f"{metric_cell(apart, 'mask_iou', '{:.3f}')}")
+
+
+def _check_wrist(wrist: str) -> None:
+    from omnimanip_cli.sim.capture import WRIST_MODES
+
+    if wrist not in WRIST_MODES:
+        raise typer.BadParameter(f"{wrist!r} is not one of {', '.join(WRIST_MODES)}", param_hint="--wrist")
 
 
 def _tasks_and_seeds(tasks: str, seeds: str, depth_noise: str, extra_tasks: Sequence[str] = ()
@@ -116,6 +124,8 @@ def perception(
     elevation: float = typer.Option(45.0, "--elevation", help="third-person camera elevation, degrees"),
     size: str = typer.Option("320x240", "--size", help="image size WIDTHxHEIGHT"),
     depth_noise: str = typer.Option("realsense", "--depth-noise", help="sensor model: none, realsense, heavy"),
+    wrist: str = typer.Option("look", "--wrist", help="the wrist camera at the capture: look (turned to see the "
+                              "workspace) or home"),
     json_path: Path | None = typer.Option(None, "--json", help="write every record and the summaries here"),
     markdown_path: Path | None = typer.Option(None, "--markdown", help="write the per-task table as Markdown here"),
     config_path: Path | None = typer.Option(None, "--config", help="run config YAML (defaults otherwise)"),
@@ -128,6 +138,7 @@ def perception(
     from omnimanip_cli.sim.pose_scenes import EVAL_SCENES
 
     chosen, seed_list = _tasks_and_seeds(tasks, seeds, depth_noise, extra_tasks=EVAL_SCENES)
+    _check_wrist(wrist)
     config = resolve_config(config_path, set_)
 
     def progress(cap: dict[str, Any], objects: list[dict[str, Any]]) -> None:
@@ -139,7 +150,7 @@ def perception(
                    + (f" [{cap['error']}]" if cap.get("error") else ""), err=True)
 
     result = evaluate(chosen, seed_list, elevation=elevation, image_size=parse_size(size), config=config,
-                      depth_noise=depth_noise, progress=progress)
+                      depth_noise=depth_noise, wrist=wrist, progress=progress)
     print_table(result)
     if json_path is not None:
         write_json_atomic(json_path, result)
@@ -198,6 +209,8 @@ def primitives(
     size: str = typer.Option("320x240", "--size", help="image size WIDTHxHEIGHT"),
     depth_noise: str = typer.Option("realsense", "--depth-noise", help="sensor model: none, realsense, heavy"),
     rrc: bool = typer.Option(False, "--rrc", help="also run rrc and score the accepted constraints"),
+    wrist: str = typer.Option("look", "--wrist", help="the wrist camera at the capture: look (turned to see the "
+                              "workspace) or home"),
     json_path: Path = typer.Option(..., "--json", help="write every record and the summaries here"),
     markdown_path: Path | None = typer.Option(None, "--markdown", help="write the table as Markdown here"),
     workdir: Path | None = typer.Option(None, "--workdir", help="keep the runs here and reuse the stages that "
@@ -218,6 +231,7 @@ def primitives(
     from omnimanip_cli.sim.cameras import parse_size
 
     chosen, seed_list = _tasks_and_seeds(tasks, seeds, depth_noise)
+    _check_wrist(wrist)
     config = resolve_config(config_path, set_)
 
     def progress(cap: dict[str, Any], stages: list[dict[str, Any]]) -> None:
@@ -230,7 +244,7 @@ def primitives(
                    + "; ".join(parts) + (f" [{cap['error']}]" if cap.get("error") else ""), err=True)
 
     result = evaluate(chosen, seed_list, elevation=elevation, image_size=parse_size(size), config=config,
-                      depth_noise=depth_noise, with_rrc=rrc, workdir=workdir, progress=progress)
+                      depth_noise=depth_noise, with_rrc=rrc, workdir=workdir, wrist=wrist, progress=progress)
     result["overrides"] = list(set_)
     command = "omnimanip eval " + " ".join(shlex.quote(a) for a in sys.argv[sys.argv.index("primitives"):]) \
         if "primitives" in sys.argv else "omnimanip eval primitives"

@@ -239,12 +239,14 @@ def resolve_task(task: str) -> Any:
 
 
 def evaluate_case(task: str, seed: int, workdir: Path, *, elevation: float, image_size: tuple[int, int],
-                  config: RunConfig, depth_noise: str = "realsense") -> tuple[dict[str, Any], list[dict[str, Any]]]:
+                  config: RunConfig, depth_noise: str = "realsense", wrist: str = "look"
+                  ) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """(capture record, object records) of one task and seed."""
     from omnimanip_cli.sim.capture import capture
 
     run_root = Path(workdir) / f"{task}_{seed}"
-    capture(resolve_task(task), seed, run_root, elevation=elevation, image_size=image_size, depth_noise=depth_noise)
+    capture(resolve_task(task), seed, run_root, elevation=elevation, image_size=image_size, depth_noise=depth_noise,
+            wrist=wrist)
     seconds, error = run_perception(run_root, config)
     objects, plan = score_objects(run_root)
     if plan is None and error:
@@ -303,7 +305,7 @@ def summarise(captures: Sequence[dict[str, Any]], objects: Sequence[dict[str, An
 
 def evaluate(tasks: Sequence[str], seeds: Sequence[int], *, elevation: float = 45.0,
              image_size: tuple[int, int] = (320, 240), config: RunConfig | None = None,
-             depth_noise: str = "realsense", workdir: Path | None = None,
+             depth_noise: str = "realsense", workdir: Path | None = None, wrist: str = "look",
              progress: Callable[[dict[str, Any], list[dict[str, Any]]], None] = lambda c, o: None
              ) -> dict[str, Any]:
     """Capture and object records per (task, seed), a summary per task and an overall summary."""
@@ -318,7 +320,7 @@ def evaluate(tasks: Sequence[str], seeds: Sequence[int], *, elevation: float = 4
                 t0 = time.perf_counter()
                 try:
                     cap, objs = evaluate_case(task, seed, root, elevation=elevation, image_size=image_size,
-                                              config=config, depth_noise=depth_noise)
+                                              config=config, depth_noise=depth_noise, wrist=wrist)
                 except Exception as e:  # a capture that cannot be built or scored is a failed case, counted
                     error = f"{type(e).__name__}: {e}"
                     cap = {"task": task, "seed": seed, "seconds": None, "plan_correct": False, "error": error}
@@ -329,6 +331,6 @@ def evaluate(tasks: Sequence[str], seeds: Sequence[int], *, elevation: float = 4
                 progress(cap, objs)
     per_task = {t: summarise([c for c in captures if c["task"] == t], [o for o in objects if o["task"] == t])
                 for t in tasks}
-    return {"elevation": elevation, "image_size": list(image_size), "depth_noise": depth_noise,
+    return {"elevation": elevation, "image_size": list(image_size), "depth_noise": depth_noise, "wrist": wrist,
             "seeds": list(seeds), "seed_set": seed_set(seeds), "captures": captures, "objects": objects,
             "per_task": per_task, "overall": summarise(captures, objects)}

@@ -95,16 +95,16 @@ def run_stages(run_root: Path, config: RunConfig, with_rrc: bool) -> tuple[dict[
 
 
 def ensure_capture(task: str, seed: int, run_root: Path, *, elevation: float, image_size: tuple[int, int],
-                   depth_noise: str) -> None:
+                   depth_noise: str, wrist: str = "look") -> None:
     """Capture the scene unless this folder already holds the same capture (a kept work folder)."""
     from omnimanip_cli.sim.capture import capture
 
     key = {"task": task, "seed": seed, "elevation": elevation, "image_size": list(image_size),
-           "depth_noise": depth_noise}
+           "depth_noise": depth_noise, "wrist": wrist}
     path = Path(run_root) / CAPTURE_KEY
     if path.is_file() and json.loads(path.read_text()) == key and (Path(run_root) / "sim/ground_truth.json").is_file():
         return
-    capture(task, seed, run_root, elevation=elevation, image_size=image_size, depth_noise=depth_noise)
+    capture(task, seed, run_root, elevation=elevation, image_size=image_size, depth_noise=depth_noise, wrist=wrist)
     path.write_text(json.dumps(key))
 
 
@@ -369,9 +369,10 @@ def summarise(captures: Sequence[dict[str, Any]], stages: Sequence[dict[str, Any
 
 
 def evaluate_case(task: str, seed: int, run_root: Path, *, elevation: float, image_size: tuple[int, int],
-                  config: RunConfig, depth_noise: str, with_rrc: bool
+                  config: RunConfig, depth_noise: str, with_rrc: bool, wrist: str = "look"
                   ) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    ensure_capture(task, seed, run_root, elevation=elevation, image_size=image_size, depth_noise=depth_noise)
+    ensure_capture(task, seed, run_root, elevation=elevation, image_size=image_size, depth_noise=depth_noise,
+                   wrist=wrist)
     seconds, error = run_stages(run_root, config, with_rrc)
     stages, plan_matches = score_run(run_root, task, seed, with_rrc=with_rrc, error=error)
     cap: dict[str, Any] = {"task": task, "seed": seed, "error": error, "plan_matches": plan_matches,
@@ -384,7 +385,7 @@ def evaluate_case(task: str, seed: int, run_root: Path, *, elevation: float, ima
 def evaluate(tasks: Sequence[str], seeds: Sequence[int], *, elevation: float = 45.0,
              image_size: tuple[int, int] = (320, 240), config: RunConfig | None = None,
              depth_noise: str = "realsense", with_rrc: bool = False, workdir: Path | None = None,
-             progress: Callable[[dict[str, Any], list[dict[str, Any]]], None] = lambda c, s: None
+             wrist: str = "look", progress: Callable[[dict[str, Any], list[dict[str, Any]]], None] = lambda c, s: None
              ) -> dict[str, Any]:
     """Capture and stage records per (task, seed), a summary per task and overall. ``workdir``: keep the runs
     there (named by task, seed, elevation, noise and size) and reuse what is up to date on the next call."""
@@ -396,11 +397,11 @@ def evaluate(tasks: Sequence[str], seeds: Sequence[int], *, elevation: float = 4
         root = Path(workdir) if workdir is not None else Path(tmp)
         for task in tasks:
             for seed in seeds:
-                run_root = root / f"{task}_{seed}_e{elevation:g}_{depth_noise}_{image_size[0]}x{image_size[1]}"
+                run_root = root / f"{task}_{seed}_e{elevation:g}_{depth_noise}_{image_size[0]}x{image_size[1]}_{wrist}"
                 t0 = time.perf_counter()
                 try:
                     cap, recs = evaluate_case(task, seed, run_root, elevation=elevation, image_size=image_size,
-                                              config=config, depth_noise=depth_noise, with_rrc=with_rrc)
+                                              config=config, depth_noise=depth_noise, with_rrc=with_rrc, wrist=wrist)
                 except Exception as e:  # a case that cannot be built or scored is a failed case, counted
                     error = f"{type(e).__name__}: {e}"
                     cap = {"task": task, "seed": seed, "error": error, "plan_matches": False, "primitives_s": None}
@@ -411,7 +412,8 @@ def evaluate(tasks: Sequence[str], seeds: Sequence[int], *, elevation: float = 4
                 progress(cap, recs)
     per_task = {t: summarise([c for c in captures if c["task"] == t], [s for s in stages if s["task"] == t])
                 for t in tasks}
-    return {"elevation": elevation, "image_size": list(image_size), "depth_noise": depth_noise, "rrc": with_rrc,
+    return {"elevation": elevation, "image_size": list(image_size), "depth_noise": depth_noise, "wrist": wrist,
+            "rrc": with_rrc,
             "seeds": list(seeds), "seed_set": seed_set(seeds),
             "tolerances": {"point_cm": POINT_TOL_CM, "direction_deg": DIRECTION_TOL_DEG,
                            "approach_deg": APPROACH_TOL_DEG, "axis_target_deg": AXIS_TARGET_DEG},

@@ -25,7 +25,8 @@ def _share(value: float | None) -> str:
 def title(result: dict[str, Any]) -> str:
     over = result.get("overrides") or []
     return (f"primitives{' + rrc' if result.get('rrc') else ''}, elevation {result['elevation']:g} deg, "
-            f"{result['image_size'][0]}x{result['image_size'][1]}, depth noise {result['depth_noise']}, seeds "
+            f"{result['image_size'][0]}x{result['image_size'][1]}, depth noise {result['depth_noise']}, "
+            f"wrist camera at {result.get('wrist', 'home')}, seeds "
             f"{seed_text(result['seeds'])} ({result['seed_set']})" + (f", {' '.join(over)}" if over else ""))
 
 

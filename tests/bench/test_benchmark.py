@@ -93,6 +93,29 @@ def test_trials_are_keyed_by_task_seed_and_a_hash_of_everything_that_changes_the
         Condition("reasoner_noise=0.3", 45.0, "none", 0.0)]
 
 
+def test_the_wrist_camera_setting_is_a_condition_of_its_own(tmp_path: Path) -> None:
+    conds = conditions(["none"], [0.0], ["realsense"], [0.0], ["look", "home"])
+    assert [c.wrist for c in conds] == ["look", "home"] and Condition().wrist == "look"
+    assert conds[1].label() == "none, elev 0, noise realsense, wrist home" and "wrist" not in conds[0].label()
+    specs = trial_matrix(RunConfig(), conds, TASKS, SEEDS, (320, 240), str(tmp_path))
+    assert len({s.config_hash for s in specs}) == 2 and len({s.key for s in specs}) == len(specs)
+    assert {s.describe()["wrist"] for s in specs} == {"look", "home"}
+
+
+def test_tables_tell_the_wrist_settings_apart_and_old_records_were_at_home(tmp_path: Path) -> None:
+    out = tmp_path / "bench"
+    specs = trial_matrix(RunConfig(), conditions(["none"], [0.0, 45.0], ["realsense"], [0.0], ["look", "home"]),
+                         TASKS, SEEDS, (320, 240), str(out))
+    run_benchmark(specs, out, trial_fn=stub_trials.stub_trial)
+    trials = report_json(out)["trials"]
+    sweeps = [t for t in all_tables(trials) if t["id"] == "sweep_elevation"]
+    assert len(sweeps) == 2 and sorted("wrist camera at home" in t["title"] for t in sweeps) == [False, True]
+    from omnimanip_cli.bench.tables import setting_of
+
+    old = {k: v for k, v in trials[0].items() if k != "wrist"}
+    assert setting_of(old).wrist == "home" and setting_of(trials[0]).wrist == trials[0]["wrist"]
+
+
 # ---------------------------------------------------------------- driver
 
 
