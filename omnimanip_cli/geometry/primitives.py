@@ -24,6 +24,10 @@ import trimesh
 from omnimanip_cli.geometry.errors import DegenerateGeometryError
 
 SAMPLES = 5000
+# a large object (a cabinet with its drawer out) gets more samples, at most this far apart: its top-view footprint
+# is read off a grid of a few mm, where sparser samples leave holes the opening then eats (a drawer seen whole)
+MAX_SAMPLE_SPACING = 0.007  # m
+MAX_SAMPLES = 30000
 ELONGATED = 2.2  # long / short footprint side from which an object is a stick with two ends
 ELONGATED_FLAT = 1.8  # ... or from which a flat one is (height under FLAT x its short side)
 FLAT = 0.4
@@ -320,7 +324,7 @@ def _body(s: np.ndarray, short: float, extents: np.ndarray) -> tuple[np.ndarray,
     return on_body, center, radius * px
 
 
-BOXY = 0.88  # a body whose footprint fills more of its minimum-area rectangle than this is a box (a disc: 0.79)
+BOXY = 0.86  # a body whose footprint fills more of its minimum-area rectangle than this is a box (a disc: 0.79)
 
 
 def _boxy(points_xy: np.ndarray) -> tuple[bool, np.ndarray | None]:
@@ -352,6 +356,16 @@ def _snap_to_side(u: np.ndarray, sides: np.ndarray) -> np.ndarray:
     options = [*sides, *(-sides)]
     best = max(options, key=lambda d: float(d @ u[:2]))
     return np.array([best[0], best[1], 0.0])
+
+
+def _across_middle(points: np.ndarray, across: np.ndarray) -> np.ndarray:
+    """The points' mean, moved across (horizontal unit ``across``) to the middle of their spread: a camera sees
+    the near end of a wide bar densely and the far end sparsely, which pulls a plain mean toward the near end."""
+    out = points.mean(axis=0)
+    t = points[:, :2] @ across
+    lo, hi = np.percentile(t, [5, 95])
+    out[:2] += (0.5 * (lo + hi) - float(out[:2] @ across)) * across
+    return out
 
 
 def _index_of(items: list[PointCandidate], item: PointCandidate) -> int:
@@ -399,6 +413,8 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         if np.linalg.norm(u2) < 1e-6:
             continue
         u2 /= np.linalg.norm(u2)
+        if boxy and sides is not None:
+            u2 = _snap_to_side(u2, sides)[:2]  # a box's part sticks out of one side: measure along its normal
         u = np.array([u2[0], u2[1], 0.0])
         body_reach = float(np.max(body_pts[:, :2] @ u2))
         t = pts[:, :2] @ u2
@@ -442,7 +458,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         outer_heights.append(outer_z)
         bases.append(f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, its outer end "
                      f"{100 * outer_z:.1f} cm high")
-        grip = outer.mean(axis=0)
+        grip = _across_middle(outer, perp)
         if not boxy:
             # a vessel's handle is seen mostly from above (its upper spoke): grasp its outer bar a little above halfway
             grip[2] = _handle_grip_height(pts, t, floor=float(s[:, 2].min()), top=float(s[:, 2].max()))
@@ -456,7 +472,7 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
             found.append(PointCandidate("tip", "spout_tip", tips[-1], why, frozenset({"spout", "protrusion"}), u))
         else:
             shape = "a loop" if loop else "a bar"
-            grip = outer.mean(axis=0)
+            grip = _across_middle(outer, perp)
             why = (f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, {shape}, "
                    f"not rising outwards ({100 * rise:.1f} cm): a handle")
             found.append(PointCandidate("handle", "handle", grip, why,
@@ -532,22 +548,50 @@ def _protrusion_depth(body_pts: np.ndarray, front: np.ndarray) -> float:
 
 OPEN_LOW = 0.8  # of the top's height: a slice whose seen surface lies mostly lower is open (a drawer's floor)
 OPEN_MIN = 0.03  # m: a shorter low run is a groove or noise, not an open drawer
-FRONT_PLATE_MAX = 0.035  # m: high slices allowed between the front face and the open run (the front plate)
+# m: slices allowed between the front and the open run: the front plate, seen at a slant, and the floor just behind
+# it, hidden by the plate from a camera above the front (about half the plate's height at 65 degrees)
+FRONT_PLATE_MAX = 0.06
+BAR_BAND = 0.012  # m: the outermost seen points within this of the furthest are the handle's bar
+BAR_CLEAR = 0.03  # m: beside the bar by this much: clear of its ends and posts, on the plate
+
+
+def _plate_front(observed: np.ndarray, front: np.ndarray, face_t: float) -> float:
+    """Where the front plate carrying the handle is, along ``front``: the outer end (95th percentile) of the
+    furthest dense 1 cm slice of the seen points beside the bar (the outermost band), when the plate reaches out
+    past the body's face (a drawer far out whose plate the opening cut off the body); ``face_t`` otherwise."""
+    t = observed @ front
+    across = np.array([-front[1], front[0], 0.0])
+    lat = observed @ across
+    bar = lat[t >= t.max() - BAR_BAND]
+    lo, hi = np.percentile(bar, [5, 95])
+    beside = (np.abs(lat - 0.5 * (lo + hi)) > 0.5 * (hi - lo) + BAR_CLEAR) & (t > face_t - 0.01)
+    if beside.sum() < 20:
+        return face_t
+    # the plate's face, seen head-on, is the densest slice from the face's own outwards; sparse points further out
+    # are noise, or the bar's posts
+    edges = np.arange(face_t - 0.01, float(t[beside].max()) + 0.01, 0.01)
+    if len(edges) < 2:
+        return face_t
+    counts, _ = np.histogram(t[beside], bins=edges)
+    k = int(np.flatnonzero(counts >= 0.5 * counts.max())[-1])
+    tb = t[beside]
+    in_bin = tb[(tb >= edges[k]) & (tb <= edges[k + 1])]
+    return max(face_t, float(np.percentile(in_bin, 95)))
 
 
 def _open_depth(observed: np.ndarray, front: np.ndarray, face_t: float, step: float = 0.01) -> float | None:
-    """How far an open part reaches back from the body's front face: seen from above, an open drawer shows its
-    floor between its front plate and the carcass top (the mesh cannot tell: a drawer's walls are as high as
-    the carcass). The seen points in 1 cm slices from the front face backwards: the first run of at least
-    ``OPEN_MIN`` of slices whose median height is under ``OPEN_LOW`` of the top, beginning within
-    ``FRONT_PLATE_MAX`` of the face (a front face seen at a slant may make a shorter low run before it); None
-    without one, or when it reaches the back (an open box, not a drawer)."""
+    """How far an open part reaches back from the front plate: seen from above, an open drawer shows its floor
+    between its front plate and the carcass top (the mesh cannot tell: a drawer's walls are as high as the carcass).
+    The seen points in 1 cm slices from the plate backwards (``_plate_front``: the body's front face, or further
+    out): the first run of at least ``OPEN_MIN`` of slices whose median height is under ``OPEN_LOW`` of the top,
+    beginning within ``FRONT_PLATE_MAX`` of the plate; None without one, or when it reaches the back (an open
+    box, not a drawer)."""
     t = observed @ front
     top = float(np.percentile(observed[:, 2], 98))
     if top <= 0:
         return None
+    a = _plate_front(observed, front, face_t)
     low: list[bool] = []
-    a = face_t
     while a - step >= float(t.min()):
         sl = observed[(t >= a - step) & (t < a)]
         low.append(len(sl) >= 5 and float(np.median(sl[:, 2])) < OPEN_LOW * top)
@@ -822,7 +866,8 @@ def object_parts(vertices: np.ndarray, faces: np.ndarray, *, open_top: bool | No
     if len(vertices) < 4 or len(faces) < 4:
         raise DegenerateGeometryError(f"mesh has {len(vertices)} vertices and {len(faces)} faces: no candidates")
     mesh = trimesh.Trimesh(vertices, faces, process=False)
-    s, _ = trimesh.sample.sample_surface(mesh, SAMPLES, seed=seed)
+    count = int(np.clip(mesh.area / MAX_SAMPLE_SPACING**2, SAMPLES, MAX_SAMPLES))
+    s, _ = trimesh.sample.sample_surface(mesh, count, seed=seed)
     s = _without_skirt(np.asarray(s, float))
     lo, hi = s.min(axis=0), s.max(axis=0)
     extents = hi - lo

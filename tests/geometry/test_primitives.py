@@ -289,3 +289,57 @@ def test_an_open_drawer_seen_from_above_reaches_as_far_back_as_its_floor_is_seen
     mesh, seen = _cabinet_seen_from_above(0.0)  # closed: its top is the carcass top all the way
     parts = object_parts(np.asarray(mesh.vertices), np.asarray(mesh.faces), open_top=False, observed=seen)
     assert parts.front is not None and parts.open_depth is None
+
+
+def _open_box(ext, centre, wall: float = 0.012) -> list[trimesh.Trimesh]:
+    """A box without its top: floor and four walls (a drawer)."""
+    (dx, dy, dz), (cx, cy, cz) = ext, centre
+    return [_box((dx, dy, wall), (cx, cy, cz - dz / 2 + wall / 2)),
+            *[_box((wall, dy, dz), (cx + k * (dx / 2 - wall / 2), cy, cz)) for k in (-1, 1)],
+            *[_box((dx, wall, dz), (cx, cy + k * (dy / 2 - wall / 2), cz)) for k in (-1, 1)]]
+
+
+def test_a_drawer_seen_whole_is_part_of_a_large_box_and_its_bar_is_grasped_in_its_middle() -> None:
+    # a large cabinet (42 x 32 cm carcass) with its drawer 16 cm out, meshed as seen from the robot's side: the
+    # drawer an open box, not filled. Its bar was seen densely at one end (nearer the camera), sparsely at the other
+    out = 0.16
+    front = 0.21 + out
+    carcass = _box((0.42, 0.32, 0.22), (0.0, 0.0, 0.11))
+    drawer = _open_box((out + 0.02, 0.27, 0.08), (0.21 + out / 2 - 0.01, 0.0, 0.17))
+    bar = [_box((0.035, 0.012, 0.012), (front + 0.0175, 0.06, 0.19)),
+           _box((0.035, 0.012, 0.012), (front + 0.0175, -0.06, 0.19)),
+           _box((0.012, 0.132, 0.012), (front + 0.029, 0.0, 0.19))]
+    mesh = _union(carcass, *drawer, *bar)
+    rng = np.random.default_rng(1)
+    ys = np.concatenate([rng.uniform(0.02, 0.065, 40), rng.uniform(-0.065, 0.02, 20)])  # 4:1 as in the sim
+    seen_bar = np.column_stack([np.full(len(ys), front + 0.034), ys, np.full(len(ys), 0.19)])
+    xs, yy = np.meshgrid(np.arange(-0.21, front, 0.005), np.arange(-0.16, 0.16, 0.005))
+    x, y = xs.ravel(), yy.ravel()
+    inside = (x > 0.21) & (x < front - 0.012) & (np.abs(y) < 0.123)
+    seen = np.concatenate([np.column_stack([x, y, np.where(inside, 0.142, 0.21)]), seen_bar])
+    parts = object_parts(np.asarray(mesh.vertices), np.asarray(mesh.faces), open_top=False, observed=seen)
+    assert parts.boxy and parts.front is not None and parts.front[0] > 0.99
+    handle = parts.get("handle")
+    assert handle is not None and abs(handle.p[1]) < 0.012 and abs(handle.p[0] - (front + 0.03)) < 0.015
+    assert parts.open_depth is not None and abs(parts.open_depth - out) <= 0.02
+
+
+def test_an_open_drawers_depth_counts_from_its_front_plate_when_the_body_lost_the_plate() -> None:
+    from omnimanip_cli.geometry.primitives import _open_depth, _plate_front
+
+    out = 0.12
+    front = 0.14 + out
+    g = np.arange(-0.12, 0.12, 0.004)
+    top = [(x, y, 0.2) for x in np.arange(-0.14, 0.14, 0.004) for y in g]  # the carcass top
+    floor = [(x, y, 0.12) for x in np.arange(0.14, front - 0.05, 0.004) for y in g]  # behind the plate: hidden
+    plate = [(front - d, y, z) for d in (0.0, 0.003) for y in g for z in np.arange(0.12, 0.2, 0.005)]
+    bar = [(front + 0.03, y, 0.18) for y in np.linspace(-0.055, 0.055, 40)]
+    seen = np.array(top + floor + plate + bar)
+    x = np.array([1.0, 0.0, 0.0])
+    inside = 0.19  # the body's face as the opening left it: inside the drawer, the plate cut off
+    assert abs(_plate_front(seen, x, inside) - front) <= 0.01
+    depth = _open_depth(seen, x, inside)
+    assert depth is not None and abs(depth - out) <= 0.015
+    assert _plate_front(seen, x, front) == front  # a face at the plate stays where it is
+    closed = np.array([(x_, y, 0.2) for x_ in np.arange(-0.14, 0.14, 0.004) for y in g] + bar)
+    assert _open_depth(closed, x, 0.14) is None

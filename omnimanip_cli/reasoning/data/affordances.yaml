@@ -117,12 +117,13 @@ constraints:
 # along its front), protrusion (how far a part sticks out of the body's front, plus ``add``), handle_reach (how
 # far the handle stands out of the body's front, less a bar handle's own standoff of about 3.5 cm; with
 # ``open_depth: true`` at least as far as an open part seen behind the front reaches, a drawer's inside seen
-# from above, plus ``open_add``), hinge_close (the part's opening angle, back to closed), hinge_open (``value``
+# from above, plus ``open_add``: the push starts 1.5 cm short of the handle and the drawer must reach its stop, so
+# it goes on a little past it), hinge_close (the part's opening angle, back to closed), hinge_open (``value``
 # degrees further open).
 motions:
   press: {line: {axis: down, travel: {rule: value, value: 0.009}}}
   push:
-    line: {axis: back, travel: {rule: handle_reach, standoff: 0.035, min: 0.02, open_depth: true, open_add: 0.01}}
+    line: {axis: back, travel: {rule: handle_reach, standoff: 0.035, min: 0.02, open_depth: true, open_add: 0.035}}
     hinge: {travel: {rule: hinge_close}}
   pull: {line: {axis: front, travel: {rule: front_depth, factor: 0.5}}}
   rotate:
