@@ -120,11 +120,12 @@ def trials(
     if wrong or not noises:
         raise typer.BadParameter(f"{(wrong or [depth_noise])[0]!r} is not one of {', '.join(NOISE_LEVELS)}",
                                  param_hint="--depth-noise")
-    from omnimanip_cli.sim.capture import WRIST_MODES
+    from omnimanip_cli.sim.capture import check_wrist
 
-    wrists = _split(wrist)
-    if not wrists or any(w not in WRIST_MODES for w in wrists):
-        raise typer.BadParameter(f"{wrist!r}: each must be one of {', '.join(WRIST_MODES)}", param_hint="--wrist")
+    try:
+        wrists = [check_wrist(w) for w in _split(wrist)] or [check_wrist(wrist)]
+    except SimConfigError as e:
+        raise typer.BadParameter(str(e), param_hint="--wrist") from None
     if keep not in KEEP:
         raise typer.BadParameter(f"{keep!r} is not one of {', '.join(KEEP)}", param_hint="--keep")
     if executor not in EXECUTORS:

@@ -73,10 +73,13 @@ def print_table(result: dict[str, Any]) -> None:
 
 
 def _check_wrist(wrist: str) -> None:
-    from omnimanip_cli.sim.capture import WRIST_MODES
+    from omnimanip_cli.sim.capture import check_wrist
+    from omnimanip_cli.sim.errors import SimConfigError
 
-    if wrist not in WRIST_MODES:
-        raise typer.BadParameter(f"{wrist!r} is not one of {', '.join(WRIST_MODES)}", param_hint="--wrist")
+    try:
+        check_wrist(wrist)
+    except SimConfigError as e:
+        raise typer.BadParameter(str(e), param_hint="--wrist") from None
 
 
 def _tasks_and_seeds(tasks: str, seeds: str, depth_noise: str, extra_tasks: Sequence[str] = ()

@@ -458,7 +458,8 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         outer_heights.append(outer_z)
         bases.append(f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, its outer end "
                      f"{100 * outer_z:.1f} cm high")
-        grip = _across_middle(outer, perp)
+        middle = _across_middle(outer, perp)
+        grip = middle.copy()
         if not boxy:
             # a vessel's handle is seen mostly from above (its upper spoke): grasp its outer bar a little above halfway
             grip[2] = _handle_grip_height(pts, t, floor=float(s[:, 2].min()), top=float(s[:, 2].max()))
@@ -472,10 +473,9 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
             found.append(PointCandidate("tip", "spout_tip", tips[-1], why, frozenset({"spout", "protrusion"}), u))
         else:
             shape = "a loop" if loop else "a bar"
-            grip = _across_middle(outer, perp)
             why = (f"a part {100 * reach:.1f} cm out of the body, {100 * zspan:.1f} cm tall, {shape}, "
                    f"not rising outwards ({100 * rise:.1f} cm): a handle")
-            found.append(PointCandidate("handle", "handle", grip, why,
+            found.append(PointCandidate("handle", "handle", middle, why,
                                         frozenset({"handle", "protrusion", "loop" if loop else "bar"}), u))
             reaches[len(found) - 1] = reach
     # two parts on opposite sides of a body (a teapot): the one whose outer end sits higher is the spout (its
@@ -512,10 +512,8 @@ def _protrusions(parts: ObjectParts, s: np.ndarray, short: float, observed: np.n
         in_part[:] = False
     handle = next((c for c in found if c.name == "handle"), None)
     if handle is not None:
-        front = handle.normal
+        front = handle.normal  # on a box already a side's normal (the part's direction was snapped to it)
         assert front is not None
-        if boxy and sides is not None:
-            front = _snap_to_side(front, sides)  # the handle's side of a box faces along a side's normal
         t = body_pts @ front
         face_pts = body_pts[t >= t.max() - 0.01]
         face = face_pts.mean(axis=0)

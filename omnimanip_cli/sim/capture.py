@@ -24,6 +24,13 @@ from omnimanip_cli.sim.tasks import Task
 WRIST_MODES = ("look", "home")
 
 
+def check_wrist(mode: str) -> str:
+    """``mode`` if it is a wrist mode of the capture; SimConfigError naming the known ones otherwise."""
+    if mode not in WRIST_MODES:
+        raise SimConfigError(f"wrist: {mode!r} is not one of {', '.join(WRIST_MODES)}")
+    return mode
+
+
 @dataclass(frozen=True)
 class CaptureResult:
     run_dir: Path
@@ -78,8 +85,7 @@ def capture(
     the third-person camera renders the arm there too), ``home`` leaves the arm at home (the wrist camera
     then sees the table in front of the base)."""
     noise_model(depth_noise)  # refuse an unknown level before building anything
-    if wrist not in WRIST_MODES:
-        raise SimConfigError(f"wrist: {wrist!r} is not one of {', '.join(WRIST_MODES)}")
+    check_wrist(wrist)
     env = SimEnvironment(task_id, elevation=elevation, azimuth=azimuth, image_size=image_size)
     try:
         env.build(seed)

@@ -78,10 +78,12 @@ def capture(
 
     if depth_noise not in NOISE_LEVELS:
         raise _bad_input(f"depth noise: {depth_noise!r} is not one of {', '.join(NOISE_LEVELS)}")
-    from omnimanip_cli.sim.capture import WRIST_MODES
+    from omnimanip_cli.sim.capture import check_wrist
 
-    if wrist not in WRIST_MODES:
-        raise _bad_input(f"wrist: {wrist!r} is not one of {', '.join(WRIST_MODES)}")
+    try:
+        check_wrist(wrist)
+    except SimConfigError as e:
+        raise _bad_input(str(e)) from None
     result = do_capture(task, seed, out, elevation=elevation, azimuth=azimuth, image_size=image_size,
                         depth_noise=depth_noise, wrist=wrist)
     typer.echo(f"captured {task} seed {seed} into {result.run_dir} ({len(result.files)} files, "
