@@ -67,14 +67,24 @@ def _footprint_area(xy: np.ndarray) -> float:
     return float(cv2.contourArea(hull))
 
 
+def _inside_footprint(point: np.ndarray, xy: np.ndarray) -> float:
+    """Signed distance of ``point`` into the convex hull of ``xy`` (negative: outside), m."""
+    import cv2
+
+    hull = cv2.convexHull(xy.astype(np.float32))
+    return float(cv2.pointPolygonTest(hull, (float(point[0]), float(point[1])), True))
+
+
 def split_stacked(points: np.ndarray, colors: np.ndarray, heights: np.ndarray, xy: np.ndarray, eps: float,
-                  min_points: int, *, max_step: float = 0.05, max_support_thickness: float = 0.025
-                  ) -> list[np.ndarray]:
+                  min_points: int, *, max_step: float = 0.05, max_support_thickness: float = 0.025,
+                  max_centre_outside: float = 0.02) -> list[np.ndarray]:
     """Split a cluster into an object and the flat support it stands on (a cup on a dish), else keep it.
 
     Touching objects form one Euclidean cluster. They are told apart only in the one case a tabletop
     scene makes common and unambiguous: a differently coloured, thin, wider support (dish, tray, mat)
-    with an object rising well above it. A lid on a jar or a cap on a button is not split.
+    with an object rising well above it, standing on it: the object's centre over the support's footprint
+    (at most ``max_centre_outside`` beyond it, a footprint seen in part). A lid on a jar or a cap on a button
+    is not split, nor a panel rising beside a slab's edge (a laptop's screen behind its base: 6-8 cm out).
     """
     labels = colour_components(points, colors, eps, max_step)
     ids, counts = np.unique(labels, return_counts=True)
@@ -91,7 +101,8 @@ def split_stacked(points: np.ndarray, colors: np.ndarray, heights: np.ndarray, x
             u = labels == upper
             rise = float(heights[u].max()) - s_top
             if (float(np.percentile(heights[u], 5)) >= s_top - 0.01 and rise >= 2.0 * s_top
-                    and _footprint_area(xy[s]) >= 2.0 * _footprint_area(xy[u])):
+                    and _footprint_area(xy[s]) >= 2.0 * _footprint_area(xy[u])
+                    and _inside_footprint(xy[u].mean(axis=0), xy[s]) >= -max_centre_outside):
                 core = np.flatnonzero(s | u)
                 rest = np.flatnonzero(~(s | u))
                 owner = u[core]
@@ -123,8 +134,12 @@ def gap_hidden(pa: np.ndarray, tree_b: cKDTree, pb: np.ndarray, seen_free, *, ma
 def merge_through_unseen(points: np.ndarray, colors: np.ndarray, groups: list[np.ndarray],
                          seen_free, *, max_gap: float, max_chroma_step: float = 0.06,
                          max_free_share: float = 0.15, min_points: int = 8, pairs_per_gap: int = 24,
-                         samples: int = 6) -> list[np.ndarray]:
-    """Join clusters of one colour whose gap no camera saw through: one object seen in pieces.
+                         samples: int = 6, colour_gap: float = 0.0, colour_chroma_step: float = 0.22,
+                         colour_free_share: float = 0.05) -> list[np.ndarray]:
+    """Join clusters of one colour whose gap no camera saw through: one object seen in pieces; and clusters of
+    different colour (chroma step up to ``colour_chroma_step``) through a narrower gap (``colour_gap``) that
+    the cameras saw through still less (``colour_free_share``): a laptop's dark screen and its white base,
+    whose hinge a level camera and a wrist camera behind the screen both miss.
 
     A level camera sees the front of a teapot and a steep camera its back; nobody sees the top in
     between. A box side seen at a grazing angle comes as one pixel column every few centimetres. The
@@ -148,11 +163,18 @@ def merge_through_unseen(points: np.ndarray, colors: np.ndarray, groups: list[np
 
     for ai, a in enumerate(big):
         for b in big[ai + 1:]:
-            if root(a) == root(b) or np.linalg.norm(chromas[a] - chromas[b]) > max_chroma_step:
+            step = float(np.linalg.norm(chromas[a] - chromas[b]))
+            if root(a) == root(b):
+                continue
+            if step <= max_chroma_step:
+                gap, free = max_gap, max_free_share
+            elif colour_gap > 0 and step <= colour_chroma_step:
+                gap, free = colour_gap, colour_free_share
+            else:
                 continue
             small, other = (a, b) if len(groups[a]) <= len(groups[b]) else (b, a)
-            if gap_hidden(points[groups[small]], trees[other], points[groups[other]], seen_free, max_gap=max_gap,
-                          max_free_share=max_free_share, pairs_per_gap=pairs_per_gap, samples=samples):
+            if gap_hidden(points[groups[small]], trees[other], points[groups[other]], seen_free, max_gap=gap,
+                          max_free_share=free, pairs_per_gap=pairs_per_gap, samples=samples):
                 parent[root(b)] = root(a)
     merged: dict[int, list[np.ndarray]] = {}
     for k, g in enumerate(groups):

@@ -34,6 +34,15 @@ class GeometricSegmentParams(_Section):
     cluster_eps: float = Field(0.022, gt=0, description="clustering neighbourhood, m")
     merge_gap: float = Field(0.07, ge=0, description="clusters of one colour this close join when no camera saw "
                              "through the gap between them (one object seen in pieces); 0: never, m")
+    merge_colour_gap: float = Field(0.06, ge=0, description="clusters of different colour (a laptop's dark screen "
+                                    "and its white base seen apart from a level camera) this close join when the "
+                                    "gap is hidden from every camera (at most merge_colour_free of its samples "
+                                    "seen through) and their chroma differs by at most merge_colour_chroma; "
+                                    "0: never, m")
+    merge_colour_chroma: float = Field(0.22, ge=0, description="merge_colour_gap: the largest chroma step between "
+                                       "the two (objects apart differed by 0.24 and more in development captures)")
+    merge_colour_free: float = Field(0.08, ge=0, le=1, description="merge_colour_gap: the largest share of gap "
+                                     "samples some camera saw through")
     merge_margin: float = Field(0.01, ge=0, description="a gap sample counts as seen through when a camera's "
                                 "depth reading lies this far behind it, m")
     min_points: int = Field(30, ge=1, description="clusters with fewer points are skipped and listed")
@@ -43,8 +52,9 @@ class GeometricSegmentParams(_Section):
     join_collinear: bool = Field(True, description="a thin part lying on the table joins the part past its end "
                                  "where the two make one thin line and readings coloured unlike the table link "
                                  "them (a lying flower whose stem sank under min_height midway)")
-    collinear_thin_width: float = Field(0.02, gt=0, description="join_collinear: the thin part's most width and "
-                                        "height, m")
+    collinear_thin_width: float = Field(0.025, gt=0, description="join_collinear: the thin part's most width and "
+                                        "height, m (a 1 cm stem seen under depth noise from the wrist camera "
+                                        "measures up to 2.3 cm)")
     collinear_max_width: float = Field(0.05, gt=0, description="join_collinear: the two parts' most width together "
                                        "across their common axis, m")
     max_extent: float = Field(0.6, gt=0, description="clusters larger than this (robot arm, background) are "

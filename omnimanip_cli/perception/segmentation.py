@@ -504,7 +504,9 @@ def segment_scene(frames: Sequence[CameraFrame], params: GeometricSegmentParams)
     if params.merge_gap > 0:
         merged = merge_through_unseen(pts[candidate], cloud.colors[candidate],
                                       [np.searchsorted(candidate, g) for g in groups],
-                                      surely_seen_through(frames, params.merge_margin), max_gap=params.merge_gap)
+                                      surely_seen_through(frames, params.merge_margin), max_gap=params.merge_gap,
+                                      colour_gap=params.merge_colour_gap, colour_chroma_step=params.merge_colour_chroma,
+                                      colour_free_share=params.merge_colour_free)
         groups = [candidate[g] for g in merged]
     parts = [part for group in groups
              for part in _parts_of(group, cloud, plane, frames, seeds, capped, params, skipped, robot)]

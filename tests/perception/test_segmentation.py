@@ -273,8 +273,10 @@ def test_pieces_below_min_points_linked_by_readings_unlike_the_table_join() -> N
 
 
 def _join_collinear(parts: list[np.ndarray], points: np.ndarray, bridge: np.ndarray) -> list[np.ndarray]:
-    return join_collinear(parts, points, points[:, :2], points[:, 2], bridge, eps=0.022, min_points=30,
-                          thin_width=0.02, max_width=0.05)
+    params = GeometricSegmentParams()
+    return join_collinear(parts, points, points[:, :2], points[:, 2], bridge, eps=params.cluster_eps,
+                          min_points=params.min_points, thin_width=params.collinear_thin_width,
+                          max_width=params.collinear_max_width)
 
 
 def test_a_lying_flower_split_where_its_stem_sank_joins_across_the_gap() -> None:
@@ -291,6 +293,21 @@ def test_a_lying_flower_split_where_its_stem_sank_joins_across_the_gap() -> None
     assert [len(p) for p in joined] == [260]
     # table-coloured readings in the gap link nothing
     assert _join_collinear(parts, points, np.zeros(len(points), bool)) == parts
+
+
+def test_a_noisy_stem_joins_its_head() -> None:
+    # a 1 cm stem read with 5.5 mm of noise across (the wrist camera's depth noise): 2.3 cm wide by 4 sigma
+    rng = np.random.default_rng(3)
+    stem = rng.uniform((0.40, -0.005, 0.008), (0.50, 0.005, 0.011), (40, 3))
+    stem[:, 1] += rng.normal(0.0, 0.0055, len(stem))
+    gap = np.column_stack([np.linspace(0.505, 0.52, 6), np.zeros(6), np.full(6, 0.005)])
+    head = rng.uniform((0.525, -0.02, 0.0), (0.59, 0.02, 0.035), (100, 3))
+    points = np.concatenate([stem, gap, head])
+    parts = [np.arange(40), np.arange(46, 146)]
+    bridge = np.zeros(len(points), bool)
+    bridge[40:46] = True
+    assert 0.02 < 4.0 * float(np.std(stem[:, 1])) < GeometricSegmentParams().collinear_thin_width
+    assert [len(p) for p in _join_collinear(parts, points, bridge)] == [140]
 
 
 def test_a_lying_pen_stays_apart_from_a_holder_past_its_end_and_from_a_pen_beside_it() -> None:
