@@ -195,6 +195,7 @@ class Executor:
         t_start = env.time
         self._home = env.ee_pose()
         self._raw_last = self._home.copy()  # the last waypoint reached, in the plan's coordinates
+        self._q_last: np.ndarray | None = None  # the plan's joint angles there (None: none known)
         self._command_pose = self._home.copy()
         self._command_grip = float(env.gripper_state())
         self._observe_frame(force=True)
@@ -291,15 +292,22 @@ class Executor:
         dt_plan = 0.0 if self._bridge or i == 0 else float(traj.times[i] - traj.times[i - 1])
         gripper_changes = abs(grip - self._command_grip) > 1e-3
         dist, angle = pose_change(self._raw_last, raw)
+        q = None if traj.q is None else np.asarray(traj.q[i], float)
         if not gripper_changes or dist > 1e-6 or angle > 1e-6:
-            self._move(self._raw_last, raw, dt_plan, smooth=self._bridge)
+            # a bridging move starts where no plan's joints are known: no hints on the way
+            self._move(self._raw_last, raw, dt_plan, smooth=self._bridge,
+                       q_from=None if self._bridge else self._q_last, q_to=q)
             dt_plan = 0.0
         self._bridge = False
         self._raw_last = raw.copy()
+        self._q_last = q
         if gripper_changes:  # at the waypoint: a planner's ramp is followed, a step is ramped here
             self._gripper_to(grip, dt_plan)
 
-    def _move(self, raw_from: np.ndarray, raw_to: np.ndarray, duration: float, smooth: bool) -> None:
+    def _move(self, raw_from: np.ndarray, raw_to: np.ndarray, duration: float, smooth: bool,
+              q_from: np.ndarray | None = None, q_to: np.ndarray | None = None) -> None:
+        """From one waypoint to the next at ``control_dt``; the plan's joint angles at both ends, when known,
+        are interpolated into the robot's IK hints."""
         cfg = self.config
         dist, angle = pose_change(raw_from, raw_to)
         # a smooth start and stop peaks at 1.5 times the mean speed
@@ -310,7 +318,8 @@ class Executor:
             s = k / n
             if smooth:
                 s = 3 * s**2 - 2 * s**3
-            self._command_planned(interpolate(raw_from, raw_to, s), self._command_grip)
+            hint = None if q_from is None or q_to is None else q_from + s * (q_to - q_from)
+            self._command_planned(interpolate(raw_from, raw_to, s), self._command_grip, hint)
             self._advance(duration / n)
 
     def _gripper_to(self, target: float, at_least: float = 0.0) -> None:
@@ -321,7 +330,7 @@ class Executor:
         seconds = max(cfg.control_dt, at_least, abs(target - start) * cfg.gripper_seconds)
         n = max(1, int(np.ceil(seconds / cfg.control_dt - 1e-9)))
         for k in range(1, n + 1):
-            self._command_planned(self._raw_last, start + (target - start) * k / n)
+            self._command_planned(self._raw_last, start + (target - start) * k / n, self._q_last)
             self._advance(seconds / n)
         closed = target <= CLOSED_COMMAND < start
         if closed:
@@ -356,17 +365,18 @@ class Executor:
         cfg = self.config
         n = max(1, int(np.ceil(seconds / cfg.control_dt - 1e-9)))
         for _ in range(n):
-            self._command_planned(self._raw_last, self._command_grip)
+            self._command_planned(self._raw_last, self._command_grip, self._q_last)
             self._advance(seconds / n)
 
     # ------------------------------------------------------------------ commands and time
-    def _command_planned(self, T_raw: np.ndarray, grip: float) -> None:
-        """A planned pose with the current corrections. A correction that takes it out of the arm's reach is
-        applied by half, then not at all (solve checked the planned pose's reach); only a planned pose the arm
-        cannot reach ends the episode."""
+    def _command_planned(self, T_raw: np.ndarray, grip: float, q_hint: np.ndarray | None = None) -> None:
+        """A planned pose with the current corrections (``q_hint``: the plan's joint angles at the planned pose,
+        handed to the robot's IK). A correction that takes it out of the arm's reach is applied by half, then
+        not at all (solve checked the planned pose's reach); only a planned pose the arm cannot reach ends
+        the episode."""
         T = self._corrected(T_raw)
         try:
-            self._command(T, grip)
+            self._command(T, grip, q_hint)
             return
         except EnvironmentError_ as e:
             if np.allclose(T, T_raw, atol=1e-9):
@@ -374,7 +384,7 @@ class Executor:
             refused = e
         for share in (0.5, 0.0):
             try:
-                self._command(interpolate(T_raw, T, share), grip)
+                self._command(interpolate(T_raw, T, share), grip, q_hint)
             except EnvironmentError_:
                 continue
             if self._stage not in self._scaled_back:
@@ -384,8 +394,10 @@ class Executor:
             return
         raise refused
 
-    def _command(self, T: np.ndarray, grip: float) -> None:
+    def _command(self, T: np.ndarray, grip: float, q_hint: np.ndarray | None = None) -> None:
         grip = float(np.clip(grip, 0.0, 1.0))
+        if q_hint is not None:
+            self.env.hint_joints(q_hint)
         self.env.command(T, grip)
         self._command_pose, self._command_grip = T, grip
 
@@ -642,6 +654,7 @@ class Executor:
         resume = grasps[-1] if grasps else stage
         self._start(plan)
         self._raw_last = self._command_pose.copy()
+        self._q_last = None
         self._bridge = True
         for later in range(resume, len(self._records)):
             if later != stage:

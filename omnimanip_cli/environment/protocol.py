@@ -77,6 +77,12 @@ class Environment(abc.ABC):
         Raises ``EnvironmentError_`` when the target is unreachable.
         """
 
+    def hint_joints(self, q: np.ndarray) -> None:
+        """The planned arm joint angles (7, radians) of the pose the next ``command`` sends, for that command
+        only: an environment that solves its own IK may warm-start from them, keeping the arm on the branch
+        the planner checked the whole trajectory on. The default ignores them."""
+        del q
+
     @abc.abstractmethod
     def step(self, seconds: float) -> None:
         """Advance time by ``seconds`` while tracking the last command."""

@@ -137,6 +137,10 @@ class TrajectoryParams(_Section):
                                    "tilt timed by TCP speeds alone)")
     max_joint_jump: float = Field(0.15, gt=0, description="a joint change this large between inserted waypoints "
                                   "is an IK branch flip: the trajectory is unreachable (rad)")
+    posture_fallbacks: list[float] = Field([3e-3], description="when IK cannot follow the trajectory, it is "
+                                           "followed again from the start with these posture costs in turn (a "
+                                           "stronger pull to the home posture keeps the redundant joints from "
+                                           "drifting into a limit on the way; 1e-4 is the default IK's)")
 
 
 class SolveConfig(_Section):

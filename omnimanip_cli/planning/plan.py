@@ -32,7 +32,7 @@ from omnimanip_cli.planning.gripper import MAX_OPENING, hand_points, opening_com
 from omnimanip_cli.planning.losses import Obstacle, PoseProblem, TorchLoss
 from omnimanip_cli.planning.motions import motion_waypoints
 from omnimanip_cli.planning.optimize import PoseSolution, solutions_from
-from omnimanip_cli.planning.reach import Reach, follow
+from omnimanip_cli.planning.reach import Reach, follow_with_fallbacks
 from omnimanip_cli.planning.scene import PlanningScene
 from omnimanip_cli.planning.targets import goal_point, solve_target
 from omnimanip_cli.planning.trajectory import Segment, assemble, hold
@@ -153,7 +153,8 @@ class Planner:
             steps.append(step)
         traj = assemble(state.segments, self.config.trajectory, self.scene.table.z)
         p = self.config.trajectory
-        timed, bad = follow(self.reach, traj, self.q_start, p.max_joint_speed, p.max_joint_jump)
+        timed, bad = follow_with_fallbacks(self.reach, traj, self.q_start, p.max_joint_speed, p.max_joint_jump,
+                                           p.posture_fallbacks)
         where = np.round(traj.T_world_tcp[bad][:3, 3], 3).tolist() if bad >= 0 else None
         cut_note = ""
         if bad >= 0 and timed is not None and only_final_retreat_from(traj, bad):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from omnimanip_cli.artifacts.trajectory import Trajectory
@@ -88,6 +90,28 @@ def follow(reach: Reach, traj: Trajectory, q_start: np.ndarray, max_speed: float
             q = q_new
         prev_T, prev_g = T, g
     return _timed(Ts, qs, grip, stage, phase, dt), -1
+
+
+# a fallback IK stops at this share of the tolerances: a stronger posture pull slows the last tenth of a mm
+# (94 iterations a waypoint at 0.1, 2 at 0.3), and its pull acts a little every waypoint anyway
+FALLBACK_CONVERGED = 0.3
+
+
+def follow_with_fallbacks(reach: Reach, traj: Trajectory, q_start: np.ndarray, max_speed: float, max_jump: float,
+                          posture_costs: Sequence[float]) -> tuple[Trajectory | None, int]:
+    """:func:`follow` with ``reach``; where it cannot follow it all, again from the start with an IK of each
+    posture cost in turn (a stronger pull to the home posture keeps the redundant joints from drifting into a
+    limit on the way). The first that follows it all wins, else the first attempt's result. The joint angles
+    in the result are what the executor hands the robot as IK hints."""
+    first = follow(reach, traj, q_start, max_speed, max_jump)
+    if first[1] < 0:
+        return first
+    for cost in posture_costs:
+        ik = TcpIK(posture_cost=cost, converged=FALLBACK_CONVERGED)
+        timed, bad = follow(Reach(ik), traj, q_start, max_speed, max_jump)
+        if bad < 0:
+            return timed, bad
+    return first
 
 
 def _timed(Ts: list[np.ndarray], qs: list[np.ndarray], grip: list[float], stage: list[int], phase: list[int],

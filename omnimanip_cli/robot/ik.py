@@ -18,6 +18,7 @@ from omnimanip_cli.robot.errors import IKError
 
 POSITION_TOLERANCE = 1e-3  # m
 ORIENTATION_TOLERANCE = np.radians(1.0)
+STALL_STEP = 1e-6  # rad: an iteration moving no joint further has converged, within tolerance or not
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,8 @@ class IKResult:
 class TcpIK:
     """Solves arm joint angles for a TCP pose; one instance per environment (it keeps a warm start)."""
 
-    def __init__(self, posture_cost: float = 1e-4, damping: float = 1e-3) -> None:
+    def __init__(self, posture_cost: float = 1e-4, damping: float = 1e-3, converged: float = 0.1) -> None:
+        self.converged = converged  # share of the tolerances at which an iteration stops
         self.model = mujoco.MjModel.from_xml_string(robot.robot_only_xml(with_gripper=False))
         self.configuration = mink.Configuration(self.model)
         self.frame_task = mink.FrameTask(robot.TCP_SITE, "site", position_cost=1.0, orientation_cost=1.0)
@@ -59,20 +61,21 @@ class TcpIK:
         self.configuration.update(q0)
         self.frame_task.set_target(mink.SE3.from_matrix(np.asarray(T_target, dtype=float)))
         tasks = [self.frame_task, self.posture_task]
-        pos_err = rot_err = np.inf
         iteration = 0
-        for iteration in range(1, max_iterations + 1):  # noqa: B007 (reported after the loop)
+
+        def errors() -> tuple[float, float]:
             T = self._tcp()
-            pos_err = float(np.linalg.norm(T[:3, 3] - T_target[:3, 3]))
-            rot_err = rotation_angle(T[:3, :3], T_target[:3, :3])
-            if pos_err < POSITION_TOLERANCE * 0.1 and rot_err < ORIENTATION_TOLERANCE * 0.1:
-                break
+            return float(np.linalg.norm(T[:3, 3] - T_target[:3, 3])), rotation_angle(T[:3, :3], T_target[:3, :3])
+
+        pos_err, rot_err = errors()
+        while iteration < max_iterations and not (pos_err < POSITION_TOLERANCE * self.converged
+                                                  and rot_err < ORIENTATION_TOLERANCE * self.converged):
+            iteration += 1
             velocity = mink.solve_ik(self.configuration, tasks, 1.0, "daqp", damping=self.damping, limits=self.limits)
             self.configuration.integrate_inplace(velocity, 1.0)
-        else:
-            T = self._tcp()
-            pos_err = float(np.linalg.norm(T[:3, 3] - T_target[:3, 3]))
-            rot_err = rotation_angle(T[:3, :3], T_target[:3, :3])
+            pos_err, rot_err = errors()
+            if np.abs(velocity).max() < STALL_STEP:  # settled where the posture pull balances the frame task
+                break
         if pos_err > POSITION_TOLERANCE or rot_err > ORIENTATION_TOLERANCE:
             p = np.round(T_target[:3, 3], 4).tolist()
             raise IKError(

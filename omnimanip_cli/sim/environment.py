@@ -19,6 +19,7 @@ import numpy as np
 
 from omnimanip_cli.environment.protocol import Environment, Observation
 from omnimanip_cli.robot import panda as robot
+from omnimanip_cli.robot.errors import IKError
 from omnimanip_cli.robot.ik import TcpIK
 from omnimanip_cli.sim.cameras import THIRD_PERSON, WRIST, CameraRig, CameraSpec, check_image_size
 from omnimanip_cli.sim.controller import JointTracker
@@ -30,6 +31,9 @@ from omnimanip_cli.sim.world import scene_xml
 
 CONTROL_SUBSTEPS = 2  # physics steps (2 ms each) per control update
 SETTLE_SECONDS = 0.3  # objects come to rest before time 0
+# a planner's joint hint further than this from the arm's IK goal (rad, any joint) is on another branch
+# than the arm is: IK goes on from the goal (a hint there would swing the elbow round)
+HINT_MAX_DEVIATION = 0.2
 
 
 def robot_geoms(model: mujoco.MjModel) -> np.ndarray:
@@ -77,6 +81,7 @@ class SimEnvironment(Environment):
         self._rig: CameraRig | None = None
         self._camera: CameraSpec | None = None
         self._target = np.eye(4)
+        self._q_hint: np.ndarray | None = None  # the planner's joints for the next command (hint_joints)
 
     # -- construction -------------------------------------------------------------------------
     def _require(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
@@ -111,6 +116,7 @@ class SimEnvironment(Environment):
         mujoco.mj_forward(model, data)
         self.tracker = JointTracker(model, robot.HOME_Q)
         self._q_goal = robot.HOME_Q.copy()
+        self._q_hint = None
         self._target = state.tcp_pose()
         self._gripper_command = 1.0
         self._labels = geom_labels(model, self._scene)
@@ -136,11 +142,24 @@ class SimEnvironment(Environment):
         T = np.asarray(ee_pose_target, dtype=float)
         if T.shape != (4, 4) or not np.all(np.isfinite(T)):
             raise SimConfigError("ee_pose_target: expected a finite 4x4 matrix")
-        result = self.ik.solve(T, self._q_goal)  # IKError (an EnvironmentError_) when unreachable
+        hint, self._q_hint = self._q_hint, None
+        if hint is not None and np.abs(hint - self._q_goal).max() <= HINT_MAX_DEVIATION:
+            try:
+                result = self.ik.solve(T, hint)
+            except IKError:  # from where the arm is, as without a hint
+                result = self.ik.solve(T, self._q_goal)
+        else:
+            result = self.ik.solve(T, self._q_goal)  # IKError (an EnvironmentError_) when unreachable
         self._q_goal = result.q
         self._target = T.copy()
         self._gripper_command = float(np.clip(gripper, 0.0, 1.0))
         self.tracker.set_goal(result.q, self._gripper_command)
+
+    def hint_joints(self, q: np.ndarray) -> None:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (len(robot.ARM_JOINTS),) or not np.all(np.isfinite(q)):
+            raise SimConfigError(f"q: expected {len(robot.ARM_JOINTS)} finite joint angles, got shape {q.shape}")
+        self._q_hint = q.copy()
 
     def step(self, seconds: float) -> None:
         model, data = self._require()

@@ -32,6 +32,8 @@ class FakeEnvironment(Environment):
         self.unreachable = unreachable
         self.scene = scene or {}
         self.commands: list[tuple[np.ndarray, float]] = []
+        self.hints: list[np.ndarray | None] = []  # per command: the joint hint handed before it
+        self._hint: np.ndarray | None = None
         self.observations = 0
         self.closed = False
         self.drop_when: Callable[[np.ndarray], bool] | None = None  # of the TCP pose: the object falls out
@@ -58,6 +60,8 @@ class FakeEnvironment(Environment):
         if self.unreachable is not None and self.unreachable(T):
             raise EnvironmentError_(f"IK failed: {np.round(T[:3, 3], 3).tolist()} is out of reach")
         self.commands.append((T.copy(), float(gripper)))
+        self.hints.append(self._hint)
+        self._hint = None
         if gripper < self._command - 1e-9 and self._command >= 0.999:  # a close begins
             self._holding = self.holds[min(self._closes, len(self.holds) - 1)]
             self._closes += 1
@@ -71,6 +75,9 @@ class FakeEnvironment(Environment):
         if self._attached is not None:  # a held object moves with the hand
             name, T_tcp_object = self._attached
             self.scene[name] = (self.scene[name][0], T @ T_tcp_object)
+
+    def hint_joints(self, q: np.ndarray) -> None:
+        self._hint = np.asarray(q, float).copy()
 
     def step(self, seconds: float) -> None:
         self._t += seconds

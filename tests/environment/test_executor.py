@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -40,6 +42,27 @@ def test_waypoints_arrive_in_order_with_a_ramped_close() -> None:
     positions = np.array([T[:3, 3] for T, _ in env.commands])
     assert np.max(np.linalg.norm(np.diff(positions, axis=0), axis=1)) <= 0.3 * 0.02 + 1e-6
     assert len(result.log.time) == len(env.commands)
+
+
+def test_the_plans_joint_angles_reach_the_robot_as_ik_hints() -> None:
+    plan = pick_and_place_plan()
+    n = len(plan.trajectory)
+    q = np.outer(np.arange(n), np.linspace(0.01, 0.07, 7))  # waypoint k: k times a fixed step
+    plan = dataclasses.replace(plan, trajectory=dataclasses.replace(plan.trajectory, q=q).validate())
+    env = FakeEnvironment()
+    result = Executor(env, plan, config()).run()
+    assert not result.aborted, result.message
+    k = command_index(env, plan.trajectory.T_world_tcp[0], 0)
+    assert env.hints[k] is None  # the bridge from where the arm is to the first waypoint: no plan's joints
+    for i in range(1, n):
+        T = plan.trajectory.T_world_tcp[i]
+        if np.allclose(T, plan.trajectory.T_world_tcp[i - 1]):
+            continue  # a gripper change in place: its first command is the waypoint before's
+        k = command_index(env, T, k)
+        assert env.hints[k] is not None and np.allclose(env.hints[k], q[i])
+    # between two waypoints the hints are interpolated like the poses
+    between = [h for h in env.hints if h is not None and not np.allclose(h / q[1], np.round(h / q[1]))]
+    assert between and all(np.allclose(h / q[1], (h / q[1])[0]) for h in between)
 
 
 def test_a_grasp_that_closes_on_nothing_triggers_a_replan() -> None:

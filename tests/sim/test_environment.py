@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from omnimanip_cli.environment.protocol import Environment, EnvironmentError_, Observation
+from omnimanip_cli.robot import panda as robot
 from omnimanip_cli.sim import scripted
 from omnimanip_cli.sim.environment import SimEnvironment
 from omnimanip_cli.sim.errors import SimError, UnknownTaskError
@@ -116,3 +117,26 @@ def test_robot_depth_can_be_left_out() -> None:
         assert all(f.robot_depth is None for f in frames)
     finally:
         env.close()
+
+
+def test_a_joint_hint_keeps_the_arm_on_the_planners_branch() -> None:
+    env = SimEnvironment("pick_cup_on_dish", image_size=(96, 72))
+    env.reset(0)
+    target = env.target_pose  # the home pose: the same TCP pose on another point of the redundancy
+    other = env.ik.solve(target, robot.HOME_Q + np.array([0.15, 0.0, -0.15, 0.0, 0.0, 0.0, 0.0])).q
+    assert np.abs(other - robot.HOME_Q).max() > 0.05
+    env.command(target, 1.0)
+    assert np.allclose(env.tracker.q_goal, robot.HOME_Q, atol=1e-3)  # no hint: IK goes on from the goal
+    env.hint_joints(other)
+    env.command(target, 1.0)
+    assert np.allclose(env.tracker.q_goal, other, atol=1e-3)
+    env.command(target, 1.0)  # a hint holds for one command only: from the goal, which is now there
+    assert np.allclose(env.tracker.q_goal, other, atol=1e-3)
+    far = robot.HOME_Q.copy()
+    far[0] += 1.0  # on no branch near the arm's: ignored
+    env.hint_joints(far)
+    env.command(target, 1.0)
+    assert np.allclose(env.tracker.q_goal, other, atol=1e-3)
+    with pytest.raises(SimError):
+        env.hint_joints(np.zeros(3))
+    env.close()
