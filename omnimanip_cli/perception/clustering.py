@@ -135,7 +135,7 @@ def merge_through_unseen(points: np.ndarray, colors: np.ndarray, groups: list[np
                          seen_free, *, max_gap: float, max_chroma_step: float = 0.06,
                          max_free_share: float = 0.15, min_points: int = 8, pairs_per_gap: int = 24,
                          samples: int = 6, colour_gap: float = 0.0, colour_chroma_step: float = 0.22,
-                         colour_free_share: float = 0.05) -> list[np.ndarray]:
+                         colour_free_share: float = 0.08) -> list[np.ndarray]:
     """Join clusters of one colour whose gap no camera saw through: one object seen in pieces; and clusters of
     different colour (chroma step up to ``colour_chroma_step``) through a narrower gap (``colour_gap``) that
     the cameras saw through still less (``colour_free_share``): a laptop's dark screen and its white base,
@@ -163,9 +163,9 @@ def merge_through_unseen(points: np.ndarray, colors: np.ndarray, groups: list[np
 
     for ai, a in enumerate(big):
         for b in big[ai + 1:]:
-            step = float(np.linalg.norm(chromas[a] - chromas[b]))
             if root(a) == root(b):
                 continue
+            step = float(np.linalg.norm(chromas[a] - chromas[b]))
             if step <= max_chroma_step:
                 gap, free = max_gap, max_free_share
             elif colour_gap > 0 and step <= colour_chroma_step:

@@ -36,6 +36,14 @@ SETTLE_SECONDS = 0.3  # objects come to rest before time 0
 HINT_MAX_DEVIATION = 0.2
 
 
+def arm_joints(q: np.ndarray) -> np.ndarray:
+    """``q`` as the arm's joint vector (float), or SimConfigError naming what is wrong with it."""
+    q = np.asarray(q, dtype=float)
+    if q.shape != (len(robot.ARM_JOINTS),) or not np.all(np.isfinite(q)):
+        raise SimConfigError(f"q: expected {len(robot.ARM_JOINTS)} finite joint angles, got shape {q.shape}")
+    return q
+
+
 def robot_geoms(model: mujoco.MjModel) -> np.ndarray:
     """A bool per geom: part of the robot (its base body and everything hanging from it)."""
     base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, robot.BASE_BODY)
@@ -156,9 +164,7 @@ class SimEnvironment(Environment):
         self.tracker.set_goal(result.q, self._gripper_command)
 
     def hint_joints(self, q: np.ndarray) -> None:
-        q = np.asarray(q, dtype=float)
-        if q.shape != (len(robot.ARM_JOINTS),) or not np.all(np.isfinite(q)):
-            raise SimConfigError(f"q: expected {len(robot.ARM_JOINTS)} finite joint angles, got shape {q.shape}")
+        q = arm_joints(q)
         self._q_hint = q.copy()
 
     def step(self, seconds: float) -> None:
@@ -184,9 +190,7 @@ class SimEnvironment(Environment):
     def place_arm(self, q: np.ndarray) -> None:
         """Put the arm at joints ``q`` without physics (a capture's look; nothing else moves) and hold it there."""
         model, data = self._require()
-        q = np.asarray(q, dtype=float)
-        if q.shape != (len(robot.ARM_JOINTS),) or not np.all(np.isfinite(q)):
-            raise SimConfigError(f"q: expected {len(robot.ARM_JOINTS)} finite joint angles, got shape {q.shape}")
+        q = arm_joints(q)
         state = SimState(model, data)
         for name, value in zip(robot.ARM_JOINTS, q, strict=True):
             state.set_joint_value(name, float(value))
