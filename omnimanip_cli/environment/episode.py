@@ -34,6 +34,7 @@ class ExecutionPlan:
     passive: list[str | None]  # per stage: the object its targets are defined on (grasped, placed on, pressed)
     objects: dict[str, ObjectSpec]
     plane: tuple[np.ndarray, float] | None = None  # the support plane n.x + offset = 0
+    others: dict[str, ObjectSpec] = field(default_factory=dict)  # the other perceived objects: not tracked
 
     def __post_init__(self) -> None:
         if len(self.passive) != len(self.steps):

@@ -36,7 +36,7 @@ import numpy as np
 from omnimanip_cli.artifacts.models import PlanStep, StageOutcome
 from omnimanip_cli.artifacts.trajectory import PHASES
 from omnimanip_cli.environment.config import ExecuteConfig
-from omnimanip_cli.environment.episode import EpisodeLog, ExecutionPlan
+from omnimanip_cli.environment.episode import EpisodeLog, ExecutionPlan, ObjectSpec
 from omnimanip_cli.environment.hand import grasp_change, hand_boxes
 from omnimanip_cli.environment.protocol import Environment, EnvironmentError_, Observation
 from omnimanip_cli.geometry.transforms import (
@@ -48,7 +48,7 @@ from omnimanip_cli.geometry.transforms import (
     rotation_angle,
     slerp,
 )
-from omnimanip_cli.perception.tracking import PoseTracker, TrackResult, icp_conditioning, object_model
+from omnimanip_cli.perception.tracking import ExclusionBox, PoseTracker, TrackResult, icp_conditioning, object_model
 
 ReplanFn = Callable[[Observation, int], ExecutionPlan]  # (fresh observation, attempt 1..) -> a new plan
 TruthFn = Callable[[], dict[str, np.ndarray]]  # simulation only: label -> true T_world_object
@@ -64,6 +64,14 @@ CLOSED_COMMAND = 1e-3  # a gripper command this low is a finished close
 
 
 APPROACH_FREEZE_M = 0.12  # see Executor._hand_closing_in
+OTHER_BOX_MARGIN = 0.01  # m around an untracked object's perceived box: its depth noise and its perception's error
+
+
+def object_box(spec: ObjectSpec, margin: float) -> ExclusionBox:
+    """The box of an object's canonical mesh at its perceived pose, grown by ``margin``."""
+    lo, hi = np.min(spec.vertices, axis=0), np.max(spec.vertices, axis=0)
+    return ExclusionBox(np.asarray(spec.T_world_object, float) @ pose(np.eye(3), (lo + hi) / 2.0),
+                        (hi - lo) / 2.0 + margin)
 
 
 def retargeted(moved: np.ndarray, reference: np.ndarray, *, rotation: bool,
@@ -175,7 +183,8 @@ class Executor:
             tracking = self.config.tracking
             models = {k: object_model(k, o.vertices, o.faces, o.symmetry, tracking.model_points,
                                       spacing=tracking.model_spacing) for k, o in plan.objects.items()}
-            self._tracker = PoseTracker(models, self._planned, tracking, plane=plan.plane)
+            self._tracker = PoseTracker(models, self._planned, tracking, plane=plan.plane,
+                                        others=[object_box(o, OTHER_BOX_MARGIN) for o in plan.others.values()])
         # held objects whose in-hand pose the fit gate guards (ICP pins their pose down poorly)
         self._gated: set[str] = set() if self._tracker is None or self.config.in_hand_min_gain is None else {
             k for k, m in self._tracker.models.items() if icp_conditioning(m) < self.config.in_hand_gate_conditioning}

@@ -30,13 +30,20 @@ class CompletedCloud:
     axis: np.ndarray | None  # (2,) rotational axis in local xy
 
 
-def free_space_violations(world: np.ndarray, frames: Sequence[CameraFrame], margin: float) -> np.ndarray:
-    """True for points some camera saw through: projected in front of its depth reading, or where it read nothing."""
+def free_space_violations(world: np.ndarray, frames: Sequence[CameraFrame], margin: float,
+                          missing_is_free: bool = True) -> np.ndarray:
+    """True for points some camera saw through: projected in front of its depth reading, or, with
+    ``missing_is_free``, where it read nothing. Without it a pixel with no reading tells nothing: a stereo camera
+    loses the surfaces it sees at grazing angles (a jar's side seen from above), at depth edges and in its
+    shadow band, so an absent reading is no sight of free space."""
     bad = np.zeros(len(world), bool)
     for frame in frames:
         uv, z, inside = project(world, frame)
         depth = np.asarray(frame.depth)[uv[:, 1], uv[:, 0]]
-        bad |= inside & ((depth <= 0) | (z < depth - margin))
+        seen_through = (depth > 0) & (z < depth - margin)
+        if missing_is_free:
+            seen_through |= depth <= 0
+        bad |= inside & seen_through
     return bad
 
 
@@ -74,8 +81,15 @@ def mirror_copies(local: np.ndarray) -> np.ndarray:
 
 
 def complete(local: np.ndarray, normals_local: np.ndarray | None, T_world_local: np.ndarray,
-             frames: Sequence[CameraFrame], *, tolerance: float, voxel: float, margin: float) -> CompletedCloud:
-    """Observed points plus the symmetric copies that no camera contradicts."""
+             frames: Sequence[CameraFrame], *, tolerance: float, voxel: float, margin: float,
+             sweep_missing_is_free: bool = False) -> CompletedCloud:
+    """Observed points plus the symmetric copies that no camera contradicts (:func:`free_space_violations`).
+
+    A rotational sweep's copies lie on the fitted body's own surface, where a camera that has no reading saw
+    it at a grazing angle (the side of a jar seen from above lost 56 percent of its sweep that way, and the
+    jar's axis moved 3 cm toward its seen side); unless ``sweep_missing_is_free``, such a pixel does not carve
+    them. Mirror copies can land anywhere, e.g. in the shadow under a cabinet's handle bar, which filled turned
+    the cabinet's footprint from a box into something else: where a camera read nothing they are dropped."""
     fit = fit_rotational(local, normals_local)
     body_of = body_mask(local, fit, tolerance) if fit is not None else None
     # a body of revolution explains most points; a handle or a spout is a small remainder
@@ -85,11 +99,13 @@ def complete(local: np.ndarray, normals_local: np.ndarray | None, T_world_local:
         extra = _rotate_about(body, fit.center, voxel / max(r_max, voxel)) if len(body) else np.zeros((0, 3))
         kind: Completion = "rotational"
         axis = fit.center
+        missing_is_free = sweep_missing_is_free
     else:
         extra, kind, axis = mirror_copies(local), "mirror", None
+        missing_is_free = True
     extra = extra[voxel_downsample(extra, voxel / 2.0)]  # the sweep repeats points; the surface needs one a voxel
     world = extra @ T_world_local[:3, :3].T + T_world_local[:3, 3]
-    keep = ~free_space_violations(world, frames, margin)
+    keep = ~free_space_violations(world, frames, margin, missing_is_free)
     extra = extra[keep]
     if len(extra) == 0:
         kind = "none"

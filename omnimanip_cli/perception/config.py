@@ -138,6 +138,11 @@ class CompletionMeshParams(_Section):
     min_points: int = Field(50, ge=4, description="instances with fewer fused points get no mesh (flagged)")
     free_space_margin: float = Field(0.006, ge=0, description="a completed point this far in front of the "
                                      "observed depth contradicts the view and is dropped, m")
+    sweep_missing_is_free: bool = Field(False, description="a rotational sweep's point where a camera has no "
+                                        "depth reading counts as seen through (dropped); off: such a pixel tells "
+                                        "nothing about the body's own surface (a stereo camera loses what it "
+                                        "sees at grazing angles, e.g. a jar's side seen from above). Mirror "
+                                        "copies and the support fill are always dropped there")
     smoothing: float = Field(0.8, ge=0, description="Gaussian smoothing of the occupancy, in voxels")
     support_gap: float = Field(0.03, ge=0, description="an instance whose lowest seen point is higher than this "
                                "above the support plane was seen without its foot (from above, or behind "

@@ -39,7 +39,7 @@ def reconstruct(points: np.ndarray, viewpoints: np.ndarray, plane: Plane, frames
     local = (points - T[:3, 3]) @ T[:3, :3]
     normals = view_oriented_normals(points, viewpoints) @ T[:3, :3]
     cloud = complete(local, normals, T, frames, tolerance=params.symmetry_tolerance, voxel=params.voxel_size,
-                     margin=params.free_space_margin)
+                     margin=params.free_space_margin, sweep_missing_is_free=params.sweep_missing_is_free)
     voxel = surface_voxel(local, params.voxel_size)
     cloud_local, method = cloud.local, "completion+isosurface"
     if params.support_fill:

@@ -36,6 +36,7 @@ so an object that has not moved reads exactly where perception put it.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -247,11 +248,15 @@ class PoseTracker:
     """Tracks the poses of a fixed set of objects over observations."""
 
     def __init__(self, models: dict[str, ObjectModel], poses: dict[str, np.ndarray], config: TrackingConfig,
-                 plane: tuple[np.ndarray, float] | None = None) -> None:
+                 plane: tuple[np.ndarray, float] | None = None, others: Sequence[ExclusionBox] = ()) -> None:
+        """``others``: the boxes of perceived objects that are not tracked (the distractors). A lost object is
+        not searched for inside them: a holder hidden by the hand that held a pen over it was found again on a
+        can 13 cm away, and the re-target took the pen there (insert_pen, development seed 635)."""
         missing = sorted(set(models) - set(poses))
         if missing:
             raise ValueError(f"no initial pose for tracked objects {missing}")
         self.models = models
+        self.others = list(others)
         self.poses = {k: np.asarray(poses[k], float).copy() for k in models}
         self.config = config
         self.plane = (np.asarray(plane[0], float), float(plane[1])) if plane is not None else None
@@ -455,7 +460,7 @@ class PoseTracker:
         u /= np.linalg.norm(u)
         v = np.cross(normal, u)
         centre, reach = self._recovery_sphere(name, prior)
-        near = points[np.linalg.norm(points - centre, axis=1) < reach]
+        near = points[(np.linalg.norm(points - centre, axis=1) < reach) & ~self._in_others(points)]
         near = near[voxel_downsample(near, 2 * cfg.voxel)] if len(near) else near
         if len(near) < cfg.min_points:
             return None
@@ -486,9 +491,17 @@ class PoseTracker:
             T0 = prior.copy()
             T0[:3, 3] += shifts[i]
             T, used, fitness, rmse = self._fit(name, points, T0, priors, planar)
-            if used >= cfg.min_points and fitness >= cfg.min_fitness:
+            box_centre = T[:3, :3] @ (0.5 * (m.lo + m.hi)) + T[:3, 3]
+            if used >= cfg.min_points and fitness >= cfg.min_fitness and not self._in_others(box_centre[None])[0]:
                 found.append((T, used, fitness, rmse))
         return max(found, key=lambda f: f[1] * f[2]) if found else None
+
+    def _in_others(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point lies in the box of an untracked perceived object (``others``)."""
+        inside = np.zeros(len(points), bool)
+        for box in self.others:
+            inside |= _inside(points, box.T_world_box, -box.half_extents, box.half_extents)
+        return inside
 
     def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool,
                    score_prediction: bool = False) -> TrackResult:

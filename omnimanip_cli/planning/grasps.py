@@ -194,6 +194,7 @@ PART_MIN_ELONGATION = 2.0  # ratio of the footprint's spreads along and across f
 PART_MIN_POINTS = 12
 OBJECT_MIN_ELONGATION = 3.0  # ratio of the object's footprint spreads along and across for a long, thin object
 PART_ALONG_COS = float(np.cos(np.radians(30.0)))  # the part runs this close to the object's long axis
+TURN_ALONG_APPROACH_COS = float(np.cos(np.radians(30.0)))  # a turn about an axis this close to the approach
 
 
 def _footprint_axes(points: np.ndarray, approach: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -226,6 +227,45 @@ def part_axis(points: np.ndarray, focus: np.ndarray, approach: np.ndarray) -> np
     if whole[2] < OBJECT_MIN_ELONGATION**2 * max(whole[1], 1e-12) or abs(axes[:, 2] @ along) < PART_ALONG_COS:
         return None
     return along / np.linalg.norm(along)
+
+
+TURNED_PART_RADIUS = 0.03  # m: the observed points this close to the grasp point (across the approach) show a knob
+TURNED_PART_DEPTH = 0.012  # m below the part's top: the upper half of what the pads cover, clear of what it stands on
+TURNED_PART_MIN_ELONGATION = 1.2  # a rounder part turns with the hand whatever way the pads close on it
+TURNED_PART_STEP_DEG = 2.0
+
+
+def turned_part_axis(points: np.ndarray, focus: np.ndarray, approach: np.ndarray) -> np.ndarray | None:
+    """The long axis across ``approach`` of the part the pads close on (unit), or None when it is round or
+    too sparsely seen. The hand turning about its approach axis (a jar's lid by its knob) works the part
+    against the pads: a bar held on a skewed closing line turns between them until it lies square, and the
+    turn loses that much (a knob held 30 degrees off square turned 117 degrees of 150). The part: the
+    observed points within TURNED_PART_RADIUS of ``focus`` across the approach and TURNED_PART_DEPTH of the
+    highest of them along it (a knob, not the lid it stands on). Its axis is square to its narrowest
+    direction (the 2-98 percentile spread: a stray depth sample does not widen it), which depth noise on a
+    short bar's ends sways less than the points' principal axis does."""
+    rel = points - focus
+    across = rel - np.outer(rel @ approach, approach)
+    local = points[np.linalg.norm(across, axis=1) < TURNED_PART_RADIUS]
+    if len(local) < PART_MIN_POINTS:
+        return None
+    height = local @ approach
+    local = local[height <= float(np.percentile(height, 5)) + TURNED_PART_DEPTH]
+    if len(local) < PART_MIN_POINTS:
+        return None
+    flat, _, _ = _footprint_axes(local, approach)
+    e1 = np.cross(approach, [1.0, 0.0, 0.0] if abs(approach[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(approach, e1)
+    angles = np.radians(np.arange(0.0, 180.0, TURNED_PART_STEP_DEG))
+    directions = np.outer(np.cos(angles), e1) + np.outer(np.sin(angles), e2)
+    lo, hi = np.percentile(flat @ directions.T, [2, 98], axis=0)
+    width = hi - lo
+    narrow = int(np.argmin(width))
+    wide = (narrow + len(angles) // 2) % len(angles)  # square to the narrowest direction
+    if width[wide] < TURNED_PART_MIN_ELONGATION * max(float(width[narrow]), 1e-6):
+        return None
+    return directions[wide]
 
 
 def observed_candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray | None,
@@ -352,17 +392,22 @@ def _points_in_hand(points: np.ndarray, T: np.ndarray, opening: float) -> np.nda
 
 def rank_grasps(scene: PlanningScene, obj: SceneObject, constraint: Constraint | None, heat_points: list[HeatPoint],
                 params: GraspParams, optimizer: OptimizerParams, rng: np.random.Generator,
-                keep: int | None = None) -> list[GraspCandidate]:
+                keep: int | None = None, turn_axis: np.ndarray | None = None) -> list[GraspCandidate]:
     """The grasps on ``obj`` that meet the grasp constraint and keep the open hand clear, best first (at most
-    ``keep``, collision-tested in score order); NoGraspError says which test removed the last ones."""
+    ``keep``, collision-tested in score order); NoGraspError says which test removed the last ones.
+    ``turn_axis``: the axis (world) the next stage turns the hand about; where it runs along the approach, a
+    bar-shaped part at the grasp point is held square across (:func:`turned_part_axis`)."""
     T_obj = obj.T_world_canon
     focus = preferred = None
     if constraint is not None:
         focus = apply(T_obj, np.asarray(constraint.passive.p, float))
         v = T_obj[:3, :3] @ np.asarray(constraint.passive.v, float)
         preferred = v / np.linalg.norm(v)
-    axis = None if focus is None else part_axis(
-        obj.world_observed, focus, preferred if preferred is not None else np.array([0.0, 0.0, -1.0]))
+    approach = preferred if preferred is not None else np.array([0.0, 0.0, -1.0])
+    axis = None if focus is None else part_axis(obj.world_observed, focus, approach)
+    if axis is None and focus is not None and turn_axis is not None and \
+            abs(float(np.dot(turn_axis, approach))) >= TURN_ALONG_APPROACH_COS * np.linalg.norm(turn_axis):
+        axis = turned_part_axis(obj.world_observed, focus, approach)
     cands = GraspSet.joined(candidates(obj, params, focus, preferred, rng),
                             observed_candidates(obj, params, focus, preferred, axis))
     if not len(cands):

@@ -281,8 +281,14 @@ class Planner:
             and nxt.action in GRIPPER_ACTIONS
         if stage.index not in self._ranked:
             try:
+                turn_axis = None
+                if motion_next:
+                    assert nxt is not None and nxt.constraint is not None and nxt.constraint.motion is not None
+                    if nxt.constraint.motion.type == "turn":
+                        turn_axis = np.asarray(nxt.constraint.motion.axis, float)
                 self._ranked[stage.index] = rank_grasps(self.scene, obj, c, self.heat_points.get(name, []), p,
-                                                        self.config.optimize, self.rng, keep=p.max_ik_checks)
+                                                        self.config.optimize, self.rng, keep=p.max_ik_checks,
+                                                        turn_axis=turn_axis)
             except NoGraspError as e:
                 raise PlanFailed(stage.index, f"grasp: {e}") from e
         ranked = self._ranked[stage.index]

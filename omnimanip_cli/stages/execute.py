@@ -61,21 +61,24 @@ def load_execution_plan(run: RunDir) -> ExecutionPlan:
     label_of = {o.instance_id: o.label for o in task_plan.objects}
     alias = {o.label: o.label for o in task_plan.objects}
     poses = read_artifact(canon / "poses.json", PosesArtifact)
-    objects = {}
+    objects, others = {}, {}
     for p in poses.objects:
         label = label_of.get(p.instance_id)
+        vertices, faces = read_ply(run.root / p.file)
         if label is None:
+            name = f"instance_{p.instance_id}"
+            others[name] = ObjectSpec(name, vertices, faces, p.symmetry, np.asarray(p.T_world_canon, float))
             continue
         if p.label:
             alias[p.label] = label
-        vertices, faces = read_ply(run.root / p.file)
         objects[label] = ObjectSpec(label, vertices, faces, p.symmetry, np.asarray(p.T_world_canon, float))
     steps = [_with_labels(step, alias) for step in plan.stages]
     instances = read_artifact(seg / "instances.json", InstancesArtifact)
     plane = (np.asarray(instances.plane.normal, float), float(instances.plane.offset)) if instances.plane else None
     try:
         return ExecutionPlan(steps=steps, trajectory=trajectory,
-                             passive=[passive.get(s.stage_index) for s in plan.stages], objects=objects, plane=plane)
+                             passive=[passive.get(s.stage_index) for s in plan.stages], objects=objects, plane=plane,
+                             others=others)
     except ValueError as e:
         raise BadInputError(solve / "trajectory.npz", str(e), field="stage") from e
 

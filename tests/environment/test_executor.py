@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from omnimanip_cli.environment.config import ExecuteConfig
-from omnimanip_cli.environment.executor import Executor, retargeted
+from omnimanip_cli.environment.executor import Executor, object_box, retargeted
 from omnimanip_cli.environment.protocol import Observation
 from omnimanip_cli.geometry.transforms import apply, pose, rot_x
 from tests.environment.fakes import FakeEnvironment, block_mesh, pad_mesh, pick_and_place_plan, spec
@@ -230,3 +230,13 @@ def test_a_held_object_may_swing_about_the_closing_axis_but_not_turn_as_far_othe
     executor._update_in_hand(T_tcp @ moved, T_tcp)
     assert executor._rejected == (0 if taken else 1)
     assert np.allclose(executor._in_hand, grasp) != taken
+
+
+def test_an_untracked_objects_box_holds_its_mesh_at_its_pose_with_the_margin() -> None:
+    mesh = block_mesh()
+    T = pose(rot_x(0.0), (0.3, -0.2, 0.0))
+    box = object_box(spec("can", mesh, T), 0.01)
+    world = apply(T, np.asarray(mesh.vertices))
+    local = (world - box.T_world_box[:3, 3]) @ box.T_world_box[:3, :3]
+    assert np.all(np.abs(local) <= box.half_extents - 0.01 + 1e-9)
+    assert np.allclose(box.half_extents, np.ptp(mesh.vertices, axis=0) / 2 + 0.01)

@@ -84,3 +84,41 @@ def test_no_fill_where_a_camera_saw_through() -> None:
     assert hidden[:, 2].max() > 0.1  # from above, the space under the top is hidden: filled
     seen_through = support_fill(top, np.eye(4), [_top_down(None)], voxel=0.003, margin=0.006, gap=0.03)
     assert len(seen_through) < len(hidden) and seen_through[:, 2].max() <= 0.006  # only what lies on the table
+
+
+def _no_reading_over(depth: float) -> CameraFrame:
+    """A camera 1 m above the table looking down over a wide field, reading ``depth`` everywhere (0: nothing)."""
+    K = np.array([[60.0, 0.0, 50.0], [0.0, 60.0, 30.0], [0.0, 0.0, 1.0]])
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[2, 3] = 1.0
+    return CameraFrame("top", np.zeros((60, 100, 3), np.uint8), np.full((60, 100), depth, np.float32), K, T)
+
+
+def _half_jar(rng: np.random.Generator) -> np.ndarray:
+    """The side of a jar (radius 4 cm, 10 cm tall, axis on z) facing +x: what one camera sees of it."""
+    phi, z = rng.uniform(-np.pi / 2, np.pi / 2, 3000), rng.uniform(0.0, 0.10, 3000)
+    return np.column_stack([0.04 * np.cos(phi), 0.04 * np.sin(phi), z])
+
+
+def test_a_pixel_without_a_reading_does_not_carve_the_completed_side() -> None:
+    # a stereo camera loses the side it sees at grazing angles: no reading there is no sight of free space
+    local = _half_jar(np.random.default_rng(7))
+    blind = [_no_reading_over(0.0)]
+    kept = complete(local, None, np.eye(4), blind, tolerance=0.08, voxel=0.003, margin=0.006)
+    assert kept.completion == "rotational" and (kept.local[:, 0] < -0.03).sum() > 100
+    carved = complete(local, None, np.eye(4), blind, tolerance=0.08, voxel=0.003, margin=0.006,
+                      sweep_missing_is_free=True)
+    assert (carved.local[:, 0] < -0.03).sum() == 0
+    # a camera that read the table behind where the hidden side would stand saw through it, either way
+    seen_through = complete(local, None, np.eye(4), [_no_reading_over(1.0)], tolerance=0.08, voxel=0.003,
+                            margin=0.006)
+    # mirror copies, which can land in a handle's shadow, are dropped where a camera read nothing
+    rng = np.random.default_rng(8)
+    z = rng.uniform(0, 0.05, 400)
+    box_faces = np.concatenate([np.column_stack([np.full(400, -0.03), rng.uniform(-0.02, 0.02, 400), z]),
+                                np.column_stack([rng.uniform(-0.03, 0.03, 400), np.full(400, -0.02), z])])
+    mirrored = complete(box_faces, None, np.eye(4), blind, tolerance=0.08, voxel=0.003, margin=0.006)
+    assert mirrored.completion == "none" and len(mirrored.local) == len(box_faces)
+    hidden = seen_through.local[seen_through.local[:, 0] < -0.03]
+    assert (hidden[:, 2] > 0.006).sum() == 0  # what stays lies within the margin of the table's reading

@@ -87,6 +87,25 @@ def test_an_unseen_object_keeps_its_prediction_and_says_so() -> None:
     assert not result.seen and np.allclose(result.pose, T0)
 
 
+def test_a_hidden_object_is_not_found_again_on_an_untracked_look_alike() -> None:
+    # a holder hidden (by the hand over it) next to a can of its shape 8 cm away that nothing tracks
+    holder = trimesh.creation.cylinder(radius=0.02, height=0.08, sections=48)
+    holder.apply_translation([0, 0, 0.04])
+    T_holder, T_can = pose(np.eye(3), [0.5, 0.0, 0.0]), pose(np.eye(3), [0.5, 0.08, 0.0])
+    model = object_model("holder", holder.vertices, holder.faces)
+    hide = ExclusionBox(pose(np.eye(3), [0.5, 0.0, 0.05]), np.array([0.035, 0.035, 0.1]))
+    can_box = ExclusionBox(pose(np.eye(3), [0.5, 0.08, 0.04]), np.array([0.03, 0.03, 0.05]))
+    scene = [(holder, T_holder), (holder, T_can)]
+    for others, found_on_can in (([], True), ([can_box], False)):
+        tracker = PoseTracker({"holder": model}, {"holder": T_holder}, TrackingConfig(), plane=PLANE, others=others)
+        tracker.update(render("track", scene, EYES))
+        result = tracker.update(render("track", scene, EYES), exclude=[hide])["holder"]
+        on_can = result.seen and errors(result.pose, T_can)[0] < 10.0
+        assert on_can == found_on_can, (others, result)
+        if not found_on_can:
+            assert np.allclose(result.pose, T_holder)
+
+
 def yaw_deg(T: np.ndarray) -> float:
     return float(np.degrees(np.arctan2(T[1, 0], T[0, 0])))
 

@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import trimesh
 
 from omnimanip_cli.geometry.transforms import apply, pose, rot_z
 from omnimanip_cli.planning.config import SolveConfig
-from omnimanip_cli.planning.grasps import HeatPoint, NoGraspError, part_axis, rank_grasps
+from omnimanip_cli.planning.grasps import HeatPoint, NoGraspError, part_axis, rank_grasps, turned_part_axis
 from tests.planning.scenes import Obj, box_mesh, cup_mesh, grasp_constraint, planning_scene
 
 CFG = SolveConfig()
@@ -153,3 +154,53 @@ def test_an_observed_grasp_opens_wider_only_where_the_hand_clears(crowded: bool)
     extra = 0.0 if crowded else g.observed_extra_opening
     assert best.width == pytest.approx(0.022, abs=0.005)
     assert best.opening == pytest.approx(best.width + 2 * (g.finger_clearance + extra), abs=1e-6)
+
+
+def _knob_seen(rng: np.random.Generator, T: np.ndarray, lid_top: float = 0.12, knob=(0.056, 0.024, 0.024)
+               ) -> np.ndarray:
+    """What the cameras see of a lid (radius 4 cm, its top at ``lid_top``) and a bar knob along T's x on it:
+    the top faces and the knob's sides, with 1.5 mm of noise."""
+    n = 1500
+    r, phi = 0.04 * np.sqrt(rng.uniform(0, 1, n)), rng.uniform(0, 2 * np.pi, n)
+    lid = np.column_stack([r * np.cos(phi), r * np.sin(phi), np.full(n, lid_top)])
+    lid = lid[(np.abs(lid[:, 0]) > knob[0] / 2) | (np.abs(lid[:, 1]) > knob[1] / 2)]
+    top = np.column_stack([rng.uniform(-knob[0] / 2, knob[0] / 2, 400), rng.uniform(-knob[1] / 2, knob[1] / 2, 400),
+                           np.full(400, lid_top + knob[2])])
+    side = np.column_stack([rng.uniform(-knob[0] / 2, knob[0] / 2, 300), np.full(300, -knob[1] / 2),
+                            rng.uniform(lid_top, lid_top + knob[2], 300)])
+    local = np.concatenate([lid, top, side])
+    return apply(T, local + rng.normal(0.0, 0.0015, local.shape))
+
+
+def test_turned_part_axis_finds_a_knob_bar_and_nothing_on_a_round_one() -> None:
+    rng = np.random.default_rng(5)
+    T = pose(rot_z(0.9), (0.5, -0.1, 0.0))
+    down = np.array([0.0, 0.0, -1.0])
+    focus = apply(T, np.array([0.0, 0.0, 0.133]))
+    axis = turned_part_axis(_knob_seen(rng, T), focus, down)
+    assert axis is not None and abs(axis @ T[:3, 0]) > np.cos(np.radians(4.0))
+    round_knob = _knob_seen(rng, T, knob=(0.024, 0.024, 0.024))
+    assert turned_part_axis(round_knob, focus, down) is None
+    assert turned_part_axis(_knob_seen(rng, T)[:5], focus, down) is None  # too few points
+
+
+def test_a_knob_the_hand_turns_is_grasped_square_across_its_bar() -> None:
+    # the reconstruction turned the knob 30 degrees: the mesh's antipodal pairs close 30 degrees off square
+    # across the knob the cameras saw; turning the lid by it, the bar would turn that much between the pads
+    rng = np.random.default_rng(6)
+    T = pose(rot_z(0.4), (0.5, 0.05, 0.0))
+    body = cup_mesh(0.04, 0.12)
+    knob = trimesh.creation.box(extents=(0.056, 0.024, 0.024))
+    knob.apply_transform(pose(rot_z(np.radians(30.0)), (0.0, 0.0, 0.132)))
+    jar = Obj("jar", trimesh.util.concatenate([body, knob]), T)
+    scene = planning_scene([jar])
+    scene.objects["jar"].observed = (_knob_seen(rng, T) - T[:3, 3]) @ T[:3, :3]
+    c = grasp_constraint(0, "jar", "top_part", [0.0, 0.0, 0.133], [0.0, 0.0, -1.0], angle_tol=20.0)
+    up = np.array([0.0, 0.0, 1.0])
+    best = rank_grasps(scene, scene.objects["jar"], c, [], CFG.grasp, CFG.optimize, rng, keep=10, turn_axis=up)[0]
+    assert abs(best.T_world_tcp[:3, 1] @ T[:3, 0]) <= np.sin(np.radians(2 * CFG.grasp.max_skew_deg))
+    assert best.terms["square"] == 1.0
+    # the same grasp before a motion that does not turn the hand about its approach: no square term
+    side = np.array([1.0, 0.0, 0.0])
+    other = rank_grasps(scene, scene.objects["jar"], c, [], CFG.grasp, CFG.optimize, rng, keep=10, turn_axis=side)[0]
+    assert abs(other.T_world_tcp[:3, 1] @ T[:3, 0]) > np.sin(np.radians(2 * CFG.grasp.max_skew_deg))

@@ -50,7 +50,8 @@ def planned_run(root: Path) -> RunDir:
         stages=[PlanStage(index=0, action="grasp", active=None, passive="block"),
                 PlanStage(index=1, action="place", active="block", passive="pad")]))
     poses = []
-    for i, (label, mesh, xy) in enumerate((("block", block_mesh(), (0.5, 0.0)), ("pad", pad_mesh(), (0.5, 0.2)))):
+    for i, (label, mesh, xy) in enumerate((("block", block_mesh(), (0.5, 0.0)), ("pad", pad_mesh(), (0.5, 0.2)),
+                                           ("instance_3", block_mesh(), (0.3, -0.2)))):  # a distractor
         write_ply_atomic(canon / f"{label}_canonical.ply", mesh.vertices, mesh.faces)
         T = np.eye(4)
         T[:2, 3] = xy
@@ -115,6 +116,14 @@ def test_the_sim_backend_needs_a_captured_scene(tmp_path: Path) -> None:
     run = planned_run(tmp_path / "run")
     r = runner.execute_stage(run, STAGE, resolve_config(None, []))
     assert r.exit_code == 2 and "scene.json" in (r.error or "")
+
+
+def test_the_plan_holds_the_task_objects_to_track_and_the_others_apart(tmp_path: Path) -> None:
+    from omnimanip_cli.stages.execute import load_execution_plan
+
+    plan = load_execution_plan(planned_run(tmp_path / "run"))
+    assert sorted(plan.objects) == ["block", "pad"] and sorted(plan.others) == ["instance_3"]
+    assert np.allclose(plan.others["instance_3"].T_world_object[:2, 3], [0.3, -0.2])
 
 
 def test_a_failed_solve_is_reported_not_executed(tmp_path: Path) -> None:
