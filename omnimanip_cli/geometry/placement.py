@@ -15,16 +15,10 @@ import numpy as np
 
 from omnimanip_cli.artifacts.models import Constraint
 from omnimanip_cli.geometry.constraints import to_world
-from omnimanip_cli.geometry.transforms import angle_between, axis_angle, pose
+from omnimanip_cli.geometry.transforms import angle_between, axis_angle, perpendicular, pose
 
 Preference = Literal["upright", "point_low"]
 PARALLEL = 1e-6
-
-
-def _perpendicular(v: np.ndarray) -> np.ndarray:
-    a = np.array([1.0, 0.0, 0.0]) if abs(v[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    p = np.cross(v, a)
-    return p / np.linalg.norm(p)
 
 
 def rotation_for_angle(R0: np.ndarray, v_local: np.ndarray, v_target: np.ndarray, theta: float,
@@ -38,10 +32,10 @@ def rotation_for_angle(R0: np.ndarray, v_local: np.ndarray, v_target: np.ndarray
     current = angle_between(w, t)
     axis = np.cross(w, t)
     if np.linalg.norm(axis) < PARALLEL:
-        side = tilt_towards if tilt_towards is not None else _perpendicular(w)
+        side = tilt_towards if tilt_towards is not None else perpendicular(w)
         side = side - (side @ w) * w
         if np.linalg.norm(side) < PARALLEL:
-            side = _perpendicular(w)
+            side = perpendicular(w)
         side = side / np.linalg.norm(side)
         # turning w towards ``side`` moves it away from t when w is along t, and towards t when opposite
         axis = np.cross(side, w) if w @ t > 0 else np.cross(w, side)
@@ -94,7 +88,7 @@ def place_gripper(c: Constraint, T_world_passive: np.ndarray, R_tcp: np.ndarray 
         x = np.array([np.cos(yaw), np.sin(yaw), 0.0])
         x = x - (x @ z) * z
         if np.linalg.norm(x) < 1e-6:
-            x = _perpendicular(z)
+            x = perpendicular(z)
         x = x / np.linalg.norm(x)
         R = np.stack([x, np.cross(z, x), z], axis=1)
         R = rotation_for_angle(R, np.array([0.0, 0.0, 1.0]), z, np.radians(c.angle.target_deg))

@@ -10,6 +10,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from omnimanip_cli.environment.protocol import CameraFrame
+from omnimanip_cli.geometry.transforms import perpendicular
 from omnimanip_cli.perception.plane import Plane
 from omnimanip_cli.perception.pointcloud import voxel_downsample
 
@@ -199,8 +200,7 @@ def floor_inside_rim(points: np.ndarray, center: np.ndarray, up: np.ndarray, inn
     rim = (h > lo + rim_share * height) & (r > 0.6 * reach)
     if rim.sum() < 8:
         return False
-    e1 = np.cross(up, [1.0, 0.0, 0.0]) if abs(up[0]) < 0.9 else np.cross(up, [0.0, 1.0, 0.0])
-    e1 /= np.linalg.norm(e1)
+    e1 = perpendicular(up)
     e2 = np.cross(up, e1)
     angle = np.arctan2(radial[rim] @ e2, radial[rim] @ e1)
     quadrants = np.unique(np.floor((angle + np.pi) / (np.pi / 2)).astype(int) % 4)

@@ -48,7 +48,7 @@ from scipy.spatial import cKDTree
 from omnimanip_cli.environment.config import TrackingConfig
 from omnimanip_cli.environment.protocol import CameraFrame, Observation
 from omnimanip_cli.geometry.camera import backproject_pixels, project
-from omnimanip_cli.geometry.transforms import axis_angle, invert, rotation_between
+from omnimanip_cli.geometry.transforms import axis_angle, invert, perpendicular, rotation_between
 from omnimanip_cli.perception.pointcloud import voxel_downsample
 
 _REG = o3d.pipelines.registration
@@ -221,9 +221,7 @@ def _in_plane(T_new: np.ndarray, T_prior: np.ndarray, normal: np.ndarray) -> np.
     n = normal / np.linalg.norm(normal)
     # the rotation about n closest to delta's: twist of delta's rotation about n
     R = delta[:3, :3]
-    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(n, a)
-    u /= np.linalg.norm(u)
+    u = perpendicular(n)
     v = R @ u
     v -= n * float(n @ v)
     angle = float(np.arctan2(n @ np.cross(u, v), u @ v))
@@ -456,11 +454,11 @@ class PoseTracker:
         m = self.models[name]
         assert self.plane is not None
         normal = self.plane[0] / np.linalg.norm(self.plane[0])
-        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
-        u /= np.linalg.norm(u)
+        u = perpendicular(normal)
         v = np.cross(normal, u)
         centre, reach = self._recovery_sphere(name, prior)
-        near = points[(np.linalg.norm(points - centre, axis=1) < reach) & ~self._in_others(points)]
+        near = points[np.linalg.norm(points - centre, axis=1) < reach]
+        near = near[~self._in_others(near)]
         near = near[voxel_downsample(near, 2 * cfg.voxel)] if len(near) else near
         if len(near) < cfg.min_points:
             return None

@@ -29,7 +29,7 @@ import open3d as o3d
 import trimesh
 
 from omnimanip_cli.artifacts.models import Constraint
-from omnimanip_cli.geometry.transforms import apply, invert, rotation_angle
+from omnimanip_cli.geometry.transforms import apply, invert, perpendicular, rotation_angle
 from omnimanip_cli.planning.config import GraspParams, OptimizerParams
 from omnimanip_cli.planning.gripper import FINGERTIP_REACH, MAX_OPENING, hand_boxes, hand_points
 from omnimanip_cli.planning.losses import TorchLoss
@@ -254,8 +254,7 @@ def turned_part_axis(points: np.ndarray, focus: np.ndarray, approach: np.ndarray
     if len(local) < PART_MIN_POINTS:
         return None
     flat, _, _ = _footprint_axes(local, approach)
-    e1 = np.cross(approach, [1.0, 0.0, 0.0] if abs(approach[0]) < 0.9 else [0.0, 1.0, 0.0])
-    e1 /= np.linalg.norm(e1)
+    e1 = perpendicular(approach)
     e2 = np.cross(approach, e1)
     angles = np.radians(np.arange(0.0, 180.0, TURNED_PART_STEP_DEG))
     directions = np.outer(np.cos(angles), e1) + np.outer(np.sin(angles), e2)
@@ -284,8 +283,7 @@ def observed_candidates(obj: SceneObject, params: GraspParams, focus: np.ndarray
     local = pts[np.linalg.norm(pts - focus, axis=1) < 3 * params.heat_sigma]
     if len(local) < 10:
         return GraspSet(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0))
-    e1 = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
-    e1 /= np.linalg.norm(e1)
+    e1 = perpendicular(z)
     e2 = np.cross(z, e1)
     hx, _, hz = panda.PAD_HALF_SIZE
     Ts, widths, contacts = [], [], []

@@ -22,6 +22,7 @@ from typing import Literal
 import numpy as np
 
 from omnimanip_cli.artifacts.models import Constraint
+from omnimanip_cli.geometry.transforms import perpendicular
 
 Verdict = Literal["success", "failure", "refine"]
 Phase = Literal["initial", "refine", "alternatives"]
@@ -63,9 +64,7 @@ def cone_directions(v: np.ndarray, half_angle_deg: float, n: int, rng: np.random
     cos_max = np.cos(np.radians(half_angle_deg))
     cos_t = rng.uniform(cos_max, 1.0, n)
     phi = rng.uniform(0.0, 2 * np.pi, n)
-    a = np.array([1.0, 0.0, 0.0]) if abs(v[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(v, a)
-    e1 /= np.linalg.norm(e1)
+    e1 = perpendicular(v)
     e2 = np.cross(v, e1)
     sin_t = np.sqrt(1.0 - cos_t**2)
     out = cos_t[:, None] * v + sin_t[:, None] * (np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2)

@@ -61,17 +61,16 @@ def load_execution_plan(run: RunDir) -> ExecutionPlan:
     label_of = {o.instance_id: o.label for o in task_plan.objects}
     alias = {o.label: o.label for o in task_plan.objects}
     poses = read_artifact(canon / "poses.json", PosesArtifact)
-    objects, others = {}, {}
+    objects: dict[str, ObjectSpec] = {}
+    others: dict[str, ObjectSpec] = {}  # what no task stage names: not tracked, its box kept out of searches
     for p in poses.objects:
         label = label_of.get(p.instance_id)
-        vertices, faces = read_ply(run.root / p.file)
-        if label is None:
-            name = f"instance_{p.instance_id}"
-            others[name] = ObjectSpec(name, vertices, faces, p.symmetry, np.asarray(p.T_world_canon, float))
-            continue
-        if p.label:
+        if label is not None and p.label:
             alias[p.label] = label
-        objects[label] = ObjectSpec(label, vertices, faces, p.symmetry, np.asarray(p.T_world_canon, float))
+        name = label if label is not None else f"instance_{p.instance_id}"
+        vertices, faces = read_ply(run.root / p.file)
+        (objects if label is not None else others)[name] = ObjectSpec(name, vertices, faces, p.symmetry,
+                                                                      np.asarray(p.T_world_canon, float))
     steps = [_with_labels(step, alias) for step in plan.stages]
     instances = read_artifact(seg / "instances.json", InstancesArtifact)
     plane = (np.asarray(instances.plane.normal, float), float(instances.plane.offset)) if instances.plane else None
