@@ -21,6 +21,10 @@ normal follow the data. That removes what a partial view leaves unconstrained (a
 walls say nothing of its height once the hand hides its rim). A held object is tracked in 6D.
 A resting object whose fit has fewer than ``min_visible`` times the inliers of its first fit is mostly
 hidden (by the arm reaching over it): it is reported unseen rather than slid along what is left of it.
+Both counts are taken per point its box could give in the views of the time (:func:`expected_samples`):
+the wrist camera moves and the strides change with what else is tracked, and a pen holder seen from the
+hand carrying the pen over it gave half the points of its first fit, unhidden (insert_pen 10341 under a
+5 cm push: tracked to its new place, never re-targeted).
 A body of revolution (symmetry ``rotational``) keeps its predicted rotation about its own axis: ICP
 cannot observe it, and a drifting yaw would turn every target defined relative to the object. Asked for
 (``score_prediction``), a held object's result also carries the prediction's fitness on the points
@@ -158,12 +162,42 @@ class TrackResult:
     prior_fitness: float | None = None  # a held object's prediction's fitness, when asked for
 
 
+def cloud_stride(frame: CameraFrame, k: int, max_width: int, strides: list[int] | None) -> int:
+    """The pixel stride :func:`observed_cloud` reads camera ``k``'s depth at."""
+    return max(1, int(np.ceil(frame.width / max_width)), strides[k] if strides is not None else 1)
+
+
+def expected_samples(frames: list[CameraFrame], model: ObjectModel, T_world_model: np.ndarray, max_width: int,
+                     strides: list[int] | None, voxel: float) -> float:
+    """How many of the cloud's points the object could give, unhidden, at this pose, before the fit's cap: its
+    surface samples that face a camera and lie in its view, counted once per pixel at the cloud's stride
+    (summed over the cameras) and at most once per ``voxel`` (the cloud is thinned to one point per voxel).
+    It follows the object's size in each view and the strides, as the points on an unhidden object do, and
+    not what hides it."""
+    world = _rotate(model.points, T_world_model[:3, :3]) + T_world_model[:3, 3]
+    normals = _rotate(model.normals, T_world_model[:3, :3])
+    pixels = 0
+    seen = np.zeros(len(world), bool)
+    for k, f in enumerate(frames):
+        T = np.asarray(f.T_world_cam, float)
+        facing = np.flatnonzero(np.einsum("ij,ij->i", normals, T[:3, 3] - world) > 0)
+        uv, depth = project(world[facing], f.K, T)
+        ok = (depth > 0.01) & np.all(np.isfinite(uv), axis=1) & (uv[:, 0] >= 0) & (uv[:, 0] < f.width) \
+            & (uv[:, 1] >= 0) & (uv[:, 1] < f.height)
+        seen[facing[ok]] = True
+        s = cloud_stride(f, k, max_width, strides)
+        cells = np.floor(uv[ok] / s).astype(np.int64)
+        pixels += len(np.unique(cells[:, 0] * (f.width // s + 2) + cells[:, 1])) if len(cells) else 0
+    voxels = len(np.unique(np.floor(world[seen] / voxel).astype(np.int64), axis=0)) if seen.any() else 0
+    return float(min(pixels, voxels))
+
+
 def observed_cloud(frames: list[CameraFrame], max_width: int, strides: list[int] | None = None) -> np.ndarray:
     """World points of every camera's depth, each image subsampled to at most ``max_width`` across, and at least
     by its entry of ``strides``."""
     clouds = []
     for k, f in enumerate(frames):
-        s = max(1, int(np.ceil(f.width / max_width)), strides[k] if strides is not None else 1)
+        s = cloud_stride(f, k, max_width, strides)
         K = np.asarray(f.K, float)
         K_sub = np.array([[K[0, 0] / s, 0, K[0, 2] / s], [0, K[1, 1] / s, K[1, 2] / s], [0, 0, 1]])
         cam, _ = backproject_pixels(np.asarray(f.depth)[::s, ::s], K_sub)
@@ -262,7 +296,8 @@ class PoseTracker:
         self.object_updates = 0
         self.seconds = 0.0
         self._offset: dict[str, np.ndarray] = {}  # fitted frame = reported frame @ offset, from the first fit
-        self._anchor_points: dict[str, float] = {}  # inlier points of the first fit (the object unoccluded)
+        # inlier points of the first fit (the object unoccluded) per point its box could give then
+        self._anchor_points: dict[str, float] = {}
         # ICP aligns to at most model_points samples (open3d builds a search tree of its target at every call;
         # point-to-plane needs no dense target); inliers are counted against all of them (``_scored``)
         self._targets: dict[str, o3d.geometry.PointCloud] = {}
@@ -304,6 +339,8 @@ class PoseTracker:
         strides = None if cfg.object_pixels is None else image_strides(
             frames, [(priors[n], self.models[n].lo, self.models[n].hi) for n in names], cfg.object_pixels)
         points = self._near(observed_cloud(frames, cfg.max_width, strides), [priors[n] for n in names], names)
+        expected = {n: min(expected_samples(frames, self.models[n], priors[n], cfg.max_width, strides, cfg.voxel),
+                            cfg.max_points) for n in names}
         if self.plane is not None and len(points):
             normal, offset = self.plane
             points = points[points @ normal + offset > cfg.plane_margin]
@@ -312,10 +349,10 @@ class PoseTracker:
         results = {}
         for name in names:
             planar = self.plane is not None and name not in held
-            fit = self._track_one(name, points, priors, planar, score_prediction)
+            fit = self._track_one(name, points, priors, planar, score_prediction, expected[name])
             if fit.seen and name not in self._offset:
                 self._offset[name] = invert(reported[name]) @ fit.pose  # anchor: no motion yet
-                self._anchor_points[name] = fit.points * fit.fitness
+                self._anchor_points[name] = fit.points * fit.fitness / max(expected[name], 1.0)
             priors[name] = fit.pose
             fit.pose = self._from_fit(name, fit.pose)
             results[name] = fit
@@ -502,7 +539,7 @@ class PoseTracker:
         return inside
 
     def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool,
-                   score_prediction: bool = False) -> TrackResult:
+                   score_prediction: bool = False, expected: float = 1.0) -> TrackResult:
         cfg = self.config
         prior = priors[name]
         T, used, fitness, rmse = self._fit(name, points, prior, priors, planar)
@@ -515,7 +552,7 @@ class PoseTracker:
                 recovered = True
         seen = used >= cfg.min_points and fitness >= cfg.min_fitness
         anchored = self._anchor_points.get(name)
-        visible = fitness * used / anchored if anchored else None
+        visible = fitness * used / max(expected, 1.0) / anchored if anchored else None
         if planar and visible is not None and visible < cfg.min_visible:
             seen = False  # mostly hidden (by the arm, the hand): what is left of it does not pin it down
         if not seen:

@@ -212,7 +212,12 @@ def part_axis(points: np.ndarray, focus: np.ndarray, approach: np.ndarray) -> np
     approach, narrower than the pads and clearly longer than wide. The object: all its observed points,
     OBJECT_MIN_ELONGATION times longer than wide, the part running along it (a stem, a pen, a hammer's
     handle). A short object's handle (a teapot's) is no such part: the heavy body turns about the pads
-    under its weight, and no closing line on the handle alone decides how it hangs."""
+    under its weight, and no closing line on the handle alone decides how it hangs.
+
+    The axis returned is the whole object's: the few points on 4 cm of an 8 mm stem sway their own
+    principal axis by depth noise (9.5-11.6 degrees off the true stem on the insert_flower runs whose stem
+    end then missed the vase: the pads squared the stem on closing and its end swung 2-3 cm), while the
+    object's points along its whole length put it within 2 degrees."""
     local = points[np.linalg.norm(points - focus, axis=1) < PART_RADIUS]
     if len(local) < PART_MIN_POINTS:
         return None
@@ -226,7 +231,7 @@ def part_axis(points: np.ndarray, focus: np.ndarray, approach: np.ndarray) -> np
     _, whole, axes = _footprint_axes(points, approach)
     if whole[2] < OBJECT_MIN_ELONGATION**2 * max(whole[1], 1e-12) or abs(axes[:, 2] @ along) < PART_ALONG_COS:
         return None
-    return along / np.linalg.norm(along)
+    return axes[:, 2] / np.linalg.norm(axes[:, 2])
 
 
 TURNED_PART_RADIUS = 0.03  # m: the observed points this close to the grasp point (across the approach) show a knob

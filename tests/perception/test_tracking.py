@@ -258,3 +258,25 @@ def test_a_camera_filled_by_every_tracked_object_reads_fewer_pixels_and_one_with
     assert box_pixels(frames[0], *behind) == frames[0].width * frames[0].height
     away = (pose(np.eye(3), [0.5, -1.5, 0.0]), small.lo, small.hi)  # in front, 45 degrees off its axis
     assert box_pixels(frames[0], *away) == 0.0 and image_strides(frames, [away], 2000)[0] == 1
+
+
+def test_visibility_follows_what_hides_an_object_not_where_the_cameras_are() -> None:
+    # the wrist camera moves with the hand: from farther away it reads fewer points of the same unhidden
+    # object, which is no reason to doubt the fit (a pen holder was never re-targeted after a push); the
+    # old count of inliers against the first fit's read 0.46 here
+    mesh = mug()
+    T0 = pose(np.eye(3), [0.5, 0.0, 0.0])
+    centre = np.array([0.5, 0.0, 0.03])
+    near = np.array([0.45, 0.1, 0.25])
+    far = centre + 6.0 * (near - centre)  # 1.4 m away
+    tracker = PoseTracker({"mug": object_model("mug", mesh.vertices, mesh.faces)}, {"mug": T0},
+                          TrackingConfig(), plane=PLANE)
+    first = tracker.update(render("track", [(mesh, T0)], [near]))["mug"]
+    moved_back = tracker.update(render("track", [(mesh, T0)], [far]))["mug"]
+    assert first.seen and moved_back.seen
+    assert moved_back.visible is not None and 0.8 <= moved_back.visible <= 1.25, moved_back.visible
+    # a wall between the camera and most of the mug: fewer points than it could give
+    wall = trimesh.creation.box(extents=[0.4, 0.01, 0.14])
+    hidden = tracker.update(render("track", [(mesh, T0), (wall, pose(np.eye(3), [0.5, 0.06, 0.07]))],
+                                   [far]))["mug"]
+    assert hidden.visible is not None and hidden.visible < 0.8 * moved_back.visible, hidden.visible

@@ -110,6 +110,21 @@ def test_part_axis_finds_a_thin_part_and_nothing_on_a_wide_one() -> None:
     assert part_axis(bar, np.array([0.08, 0.0, 0.1]), down) is not None
 
 
+def test_part_axis_is_the_whole_stems_though_the_points_at_the_grasp_are_skewed() -> None:
+    # depth noise on the few points of 4 cm of an 8 mm stem sways their own principal axis by 10 degrees and
+    # more (insert_flower: the pads then squared the stem on closing and its end missed the vase)
+    rng = np.random.default_rng(5)
+    T = pose(rot_z(0.4), (0.5, 0.0, 0.0))
+    down = np.array([0.0, 0.0, -1.0])
+    points = _stem_points(rng, T, length=0.2)
+    local = np.linalg.norm(points[:, :2] - T[:2, 3], axis=1) < 0.02
+    # the points at the grasp point smeared along a line 12 degrees off the stem
+    skew = rot_z(np.radians(12.0))
+    points[local] = T[:3, 3] + (points[local] - T[:3, 3]) @ skew.T
+    axis = part_axis(points, T[:3, 3] + [0.0, 0.0, 0.006], down)
+    assert axis is not None and abs(axis @ T[:3, 0]) > np.cos(np.radians(2.0))
+
+
 def test_a_thin_stem_is_grasped_square_though_its_mesh_is_skewed() -> None:
     # the reconstruction turned the stem 15 degrees: the mesh's antipodal pairs close 15 degrees off square
     # across the stem the cameras saw, and the pads would turn it by that much on closing (the stem rests
