@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
+from scipy.spatial import cKDTree
 import trimesh
 
 from omnimanip_cli.geometry.errors import DegenerateGeometryError
@@ -151,17 +152,31 @@ def _spout_mouth(seen: np.ndarray, u2: np.ndarray, band: float = 0.012) -> np.nd
     return np.array([xy[0], xy[1], 0.5 * (float(z[low]) + float(z[high]))])
 
 
-STICK_END_PERCENTILE = 99.0  # of the observed points along the axis: a stray reading does not lengthen a stick
+STICK_END_RADIUS = 0.01  # m: an observed point with STICK_END_NEIGHBOURS others this close is on the stick
+STICK_END_NEIGHBOURS = 2  # (a stray reading, alone, does not lengthen a stick)
 STICK_END_MIN_POINTS = 50
 
 
 def _out_to_observed(tip: np.ndarray, observed: np.ndarray | None, axis: np.ndarray, sign: float) -> np.ndarray:
     """A stick's end pushed out along ``axis`` to where the cameras saw it end, when that lies beyond the mesh's
-    end: a reconstruction may lose a thin stem's far end lying on the table, which the observed points keep."""
+    end: a reconstruction may lose a thin stem's far end lying on the table, which the observed points keep.
+    The end seen: the farthest observed point with STICK_END_NEIGHBOURS others within STICK_END_RADIUS. The
+    end of a stem lying on the table stands within the depth noise of it and gives few readings (one per 4-6 mm
+    over its last 2 cm): a percentile of all the points stopped 1-2 cm short there, and the insertion aimed
+    that far off (insert_flower 10331, 631)."""
     if observed is None or len(observed) < STICK_END_MIN_POINTS:
         return tip
-    seen = float(np.percentile(sign * (observed @ axis), STICK_END_PERCENTILE))
+    along = sign * (observed @ axis)
     here = float(sign * (tip @ axis))
+    beyond = np.flatnonzero(along > here - STICK_END_RADIUS)
+    if not len(beyond):
+        return tip
+    tree = cKDTree(observed)
+    counts = np.array([len(n) for n in tree.query_ball_point(observed[beyond], STICK_END_RADIUS)]) - 1
+    supported = beyond[counts >= STICK_END_NEIGHBOURS]
+    if not len(supported):
+        return tip
+    seen = float(along[supported].max())
     return tip + (seen - here) * sign * axis if seen > here else tip
 
 

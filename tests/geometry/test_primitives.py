@@ -141,6 +141,25 @@ def test_a_stem_end_the_mesh_lost_is_taken_from_the_observed_points() -> None:
     assert abs(_names(parts)["tip_thin"][0] - (-0.05)) < 0.01
 
 
+def test_a_sparsely_seen_stem_end_is_kept_and_a_stray_reading_is_not() -> None:
+    # the stem's last 2.4 cm lie within the depth noise of the table: a reading every 4 mm there; the bulk of the
+    # 300 stem readings and the head's 200 stop 2.4 cm short (the 99th percentile of them all stopped 2 cm short)
+    head = trimesh.creation.icosphere(subdivisions=3, radius=0.02)
+    head.apply_translation((0.09, 0, 0.02))
+    stem = _box((0.12, 0.008, 0.008), (0.01, 0, 0.004))
+    mesh = _union(head, stem)
+    rng = np.random.default_rng(0)
+    bulk = np.column_stack([rng.uniform(-0.086, 0.07, 300), rng.uniform(-0.004, 0.004, 300), np.full(300, 0.008)])
+    ends = np.linspace(-0.11, -0.09, 6)
+    sparse = np.column_stack([ends, np.zeros(6), np.full(6, 0.004)])
+    seen = np.concatenate([bulk, sparse, head.sample(200, seed=1)])
+    parts = object_parts(mesh.vertices, mesh.faces, open_top=False, observed=seen)
+    assert abs(_names(parts)["tip_thin"][0] - (-0.11)) < 0.005, _names(parts)["tip_thin"]
+    stray = np.array([[-0.15, 0.0, 0.004]])  # one reading 4 cm past the end
+    parts = object_parts(mesh.vertices, mesh.faces, open_top=False, observed=np.concatenate([seen, stray]))
+    assert abs(_names(parts)["tip_thin"][0] - (-0.11)) < 0.005, _names(parts)["tip_thin"]
+
+
 @pytest.mark.parametrize("smear", ["strip_round_the_foot", "short_smear_behind"])
 def test_a_low_smear_beyond_a_handle_is_skirt_not_a_lying_part(smear: str) -> None:
     # a mug's handle 1.5 to 8 cm above the table; beyond it a reconstruction grew low table points: a strip running
