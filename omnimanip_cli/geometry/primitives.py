@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
-from scipy.spatial import cKDTree
 import trimesh
+from scipy.spatial import cKDTree
 
 from omnimanip_cli.geometry.errors import DegenerateGeometryError
 
