@@ -106,8 +106,15 @@ class ExecuteConfig(_Section):
                                     "(under realsense noise a small object's tracked yaw was off by 20-50 degrees: "
                                     "fit_lid, seed 10001)")
     retarget_visibility: float = Field(0.7, ge=0, le=1, description="only a passive object seen with at least "
-                                       "this share of its first fit's inliers re-targets (a partly hidden one "
+                                       "this share of the inliers of its first fit re-targets, both counted per "
+                                       "point its box could give in the views of the time (a partly hidden one "
                                        "slides along what is left of it)")
+    retarget_fitness: float = Field(0.8, ge=0, le=1, description="only a fit whose fitness is at least this share "
+                                    "of the object's median fitness at rest re-targets (over the last 20 "
+                                    "updates that found it where it was; none before three): a pen holder "
+                                    "at 0.75-0.85 slid 2 cm under the hand carrying the pen at 0.47-0.65, the "
+                                    "hand's points in its crop, and re-targeted the insertion there (insert_pen "
+                                    "10360)")
     correction_speed: float = Field(0.15, gt=0, description="a re-target is blended in at this speed, m/s")
     in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked with the point the pads "
                                      "gripped farther than this from them is a tracking error, not a slip (a slip "

@@ -57,6 +57,7 @@ StageListener = Callable[[int], None]  # told when a stage starts (evaluation de
 OBJECT_ACTIONS = ("lift", "place", "fit", "insert", "pour", "hammer")  # actions with a held, active object
 # Phases in contact (or after it): the stage's corrections stay as they are from there on. A grasp's close is
 # one; a press stage closes its fingers before it sets out, which is not.
+RESTING_FITS = 20  # the updates a resting object's typical fitness is the median of
 FREEZE_PHASES = frozenset(PHASES.index(p) for p in ("lift", "motion", "release", "retreat", "hold"))
 CLOSE = PHASES.index("close")
 CLOSING_IN = frozenset(PHASES.index(p) for p in ("grasp", "close"))
@@ -194,6 +195,7 @@ class Executor:
         self._frozen = False
         self._pending: dict[str, np.ndarray] = {}  # a move seen once, waiting for confirmation
         self._well_seen: dict[str, bool] = {}  # last update saw it about as well as the first: it may re-target
+        self._resting_fits: dict[str, list[float]] = {}  # fitness of the updates that found it where it was
 
     def _step_of(self, stage: int) -> PlanStep:
         return self.plan.steps[stage]
@@ -472,7 +474,7 @@ class Executor:
                 self._update_in_hand(r.pose if r.seen and self._explains_better(r) else None, T_tcp)
             elif r.seen:
                 self._estimate[name] = self._filtered(self._estimate[name], r.pose)
-                self._well_seen[name] = r.visible is None or r.visible >= self.config.retarget_visibility
+                self._well_seen[name] = self._fits_well(name, r)
             if self._tracker is not None:
                 self._tracker.set_pose(name, self._estimate[name])
         self._retarget(record)
@@ -491,6 +493,18 @@ class Executor:
         if self._moved(measured, previous):
             return measured.copy()
         return interpolate(previous, measured, self.config.tracking.smoothing)
+
+    def _fits_well(self, name: str, r: TrackResult) -> bool:
+        """Whether a resting object's fit may re-target: seen about as well as at first, and fitting about as
+        well as it does where it stays put (a fit sliding under the hand takes in the hand's points)."""
+        cfg = self.config
+        visible = r.visible is None or r.visible >= cfg.retarget_visibility
+        resting = self._resting_fits.setdefault(name, [])
+        typical = float(np.median(resting)) if len(resting) >= 3 else None
+        if visible and name in self._reference and not self._moved(r.pose, self._reference[name]):
+            resting.append(r.fitness)
+            del resting[:-RESTING_FITS]
+        return visible and (typical is None or r.fitness >= cfg.retarget_fitness * typical)
 
     def _explains_better(self, r: TrackResult) -> bool:
         """Whether a held object's tracked pose fits the points clearly better than the prediction (a slip), where

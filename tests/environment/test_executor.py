@@ -213,6 +213,29 @@ def test_a_held_pose_that_fits_no_better_than_the_prediction_is_no_slip() -> Non
     assert not Executor(FakeEnvironment(), pick_and_place_plan(objects=objects), config(in_hand_min_gain=None))._gated
 
 
+def test_a_resting_fit_that_fits_worse_than_the_object_usually_does_does_not_retarget() -> None:
+    # a holder fitted at 0.8 where it stands; then a fit 2 cm off at 0.55, the hand's points in its crop (it slid
+    # under the hand: insert_pen 10360), and a pushed holder found 4 cm off at 0.75
+    from omnimanip_cli.perception.tracking import TrackResult
+
+    T_pad = pose(np.eye(3), (0.5, 0.2, 0.0))
+    objects = {"block": spec("block", block_mesh(), pose(np.eye(3), (0.5, 0.0, 0.0))),
+               "pad": spec("pad", pad_mesh(), T_pad)}
+    executor = Executor(FakeEnvironment(), pick_and_place_plan(objects=objects), config())
+    executor._reference["pad"] = T_pad.copy()
+
+    def fit(dx: float, fitness: float) -> TrackResult:
+        return TrackResult("pad", pose(np.eye(3), (0.5 + dx, 0.2, 0.0)), True, 300, fitness, 0.002, visible=1.0)
+
+    assert executor._fits_well("pad", fit(0.0, 0.8))  # no typical fitness yet: the visibility decides
+    for f in (0.82, 0.78, 0.8):
+        assert executor._fits_well("pad", fit(0.001, f))
+    assert not executor._fits_well("pad", fit(0.02, 0.55))
+    assert executor._fits_well("pad", fit(0.04, 0.75))
+    assert not executor._fits_well("pad", TrackResult("pad", T_pad, True, 300, 0.8, 0.002, visible=0.5))
+    assert executor._resting_fits["pad"] == [0.8, 0.82, 0.78, 0.8]  # moved fits are no measure of the rest
+
+
 @pytest.mark.parametrize("axis, taken", [((0.0, 1.0, 0.0), True), ((1.0, 0.0, 0.0), False)])
 def test_a_held_object_may_swing_about_the_closing_axis_but_not_turn_as_far_otherwise(
         axis: tuple[float, float, float], taken: bool) -> None:
