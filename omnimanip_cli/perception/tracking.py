@@ -162,6 +162,9 @@ class TrackResult:
     prior_fitness: float | None = None  # a held object's prediction's fitness, when asked for
 
 
+EXPECTED_SAMPLES = 1000  # model samples enough to count what an object could give (a ratio to the first count)
+
+
 def cloud_stride(frame: CameraFrame, k: int, max_width: int, strides: list[int] | None) -> int:
     """The pixel stride :func:`observed_cloud` reads camera ``k``'s depth at."""
     return max(1, int(np.ceil(frame.width / max_width)), strides[k] if strides is not None else 1)
@@ -174,8 +177,9 @@ def expected_samples(frames: list[CameraFrame], model: ObjectModel, T_world_mode
     (summed over the cameras) and at most once per ``voxel`` (the cloud is thinned to one point per voxel).
     It follows the object's size in each view and the strides, as the points on an unhidden object do, and
     not what hides it."""
-    world = _rotate(model.points, T_world_model[:3, :3]) + T_world_model[:3, 3]
-    normals = _rotate(model.normals, T_world_model[:3, :3])
+    step = max(1, len(model.points) // EXPECTED_SAMPLES)  # all of a cabinet's 8,500 cost 9 ms an update
+    world = _rotate(model.points[::step], T_world_model[:3, :3]) + T_world_model[:3, 3]
+    normals = _rotate(model.normals[::step], T_world_model[:3, :3])
     pixels = 0
     seen = np.zeros(len(world), bool)
     for k, f in enumerate(frames):
@@ -186,9 +190,16 @@ def expected_samples(frames: list[CameraFrame], model: ObjectModel, T_world_mode
             & (uv[:, 1] >= 0) & (uv[:, 1] < f.height)
         seen[facing[ok]] = True
         s = cloud_stride(f, k, max_width, strides)
-        cells = np.floor(uv[ok] / s).astype(np.int64)
-        pixels += len(np.unique(cells[:, 0] * (f.width // s + 2) + cells[:, 1])) if len(cells) else 0
-    voxels = len(np.unique(np.floor(world[seen] / voxel).astype(np.int64), axis=0)) if seen.any() else 0
+        cells = (uv[ok] / s).astype(np.int64)
+        hit = np.zeros((f.height // s + 1, f.width // s + 1), bool)
+        hit[cells[:, 1], cells[:, 0]] = True
+        pixels += int(hit.sum())
+    if not seen.any():
+        return 0.0
+    idx = np.floor(world[seen] / voxel).astype(np.int64)
+    idx -= idx.min(axis=0)
+    span = idx.max(axis=0) + 1
+    voxels = len(np.unique((idx[:, 0] * span[1] + idx[:, 1]) * span[2] + idx[:, 2]))
     return float(min(pixels, voxels))
 
 
