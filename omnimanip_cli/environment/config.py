@@ -107,7 +107,7 @@ class ExecuteConfig(_Section):
                                     "fit_lid, seed 10001)")
     retarget_visibility: float = Field(0.7, ge=0, le=1, description="only a passive object seen with at least "
                                        "this share of the inliers of its first fit re-targets, both counted per "
-                                       "point its box could give in the views of the time (a partly hidden one "
+                                       "point its mesh could give in the views of the time (a partly hidden one "
                                        "slides along what is left of it)")
     retarget_fitness: float = Field(0.8, ge=0, le=1, description="only a fit whose fitness is at least this share "
                                     "of the object's median fitness at rest re-targets (over the last 20 "
@@ -115,6 +115,12 @@ class ExecuteConfig(_Section):
                                     "at 0.75-0.85 slid 2 cm under the hand carrying the pen at 0.47-0.65, the "
                                     "hand's points in its crop, and re-targeted the insertion there (insert_pen "
                                     "10360)")
+    retarget_gain: float = Field(0.05, ge=0, le=1, description="only a fit that explains the points it took "
+                                 "better by this much (fitness) than the pose the plan assumed does re-target: "
+                                 "a cabinet's fit slid up to 4.4 cm along its front, nothing having moved, fitting "
+                                 "the points it took at 0.56-0.77 where the unmoved pose fitted them at 0.77-0.85 "
+                                 "(close_drawer 10364, 10370); a holder pushed 5 cm, 0.62-0.71 against "
+                                 "0.01-0.04 (insert_pen 10341, 10345)")
     correction_speed: float = Field(0.15, gt=0, description="a re-target is blended in at this speed, m/s")
     in_hand_max_shift: float = Field(0.04, gt=0, description="a held object tracked with the point the pads "
                                      "gripped farther than this from them is a tracking error, not a slip (a slip "

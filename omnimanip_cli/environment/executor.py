@@ -16,8 +16,10 @@ Closed loop (``closed_loop``): every 1/``tracking.rate_hz`` seconds the objects 
 remaining waypoints of the stages defined on it (a target relative to an object moves with it); a
 held object whose pose in the hand differs from the grasp's ``T_tcp_object`` by as much re-targets
 the TCP so that the object, not the hand, follows the plan. Corrections are blended in at
-``correction_speed``, and frozen once a stage makes contact (close, motion, release). A failed check
-opens the hand, backs off, observes afresh and calls ``replan`` (at most ``max_replans`` times),
+``correction_speed``, and frozen once a stage makes contact (close, motion, release). Only a resting object
+seen about as well as at its first fit (``retarget_visibility``) and fitting about as well as it does at rest
+(``retarget_fitness``) re-targets: a fit that slides under the hand sees less of it or takes in the hand.
+A failed check opens the hand, backs off, observes afresh and calls ``replan`` (at most ``max_replans`` times),
 then resumes at the latest grasp stage. Open loop runs the first plan unchanged: checks are
 recorded, nothing is re-planned or re-targeted.
 
@@ -463,9 +465,12 @@ class Executor:
         if self._held is not None and self._in_hand is not None and self._held in self._estimate:
             predicted[self._held] = T_tcp @ self._in_hand
         # 6D for what is or was in the hand (a released object may come to rest anywhere), planar for the rest
+        passive = self.plan.passive[self._stage] if self._stage < len(self.plan.passive) else None
         results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening), held=self._lifted,
                                        only=self._to_track(),
-                                       score_prediction=self._held in self._gated)
+                                       score_prediction=self._held in self._gated,
+                                       score_at={passive: self._reference[passive]}
+                                       if passive in self._reference else None)
         record = self._records[self._stage]
         seen = {}
         for name, r in results.items():
@@ -504,7 +509,9 @@ class Executor:
         if visible and name in self._reference and not self._moved(r.pose, self._reference[name]):
             resting.append(r.fitness)
             del resting[:-RESTING_FITS]
-        return visible and (typical is None or r.fitness >= cfg.retarget_fitness * typical)
+        # the points the moved fit took are explained better there than where it was (not a slide along it)
+        moved_there = r.reference_fitness is None or r.fitness >= r.reference_fitness + cfg.retarget_gain
+        return visible and moved_there and (typical is None or r.fitness >= cfg.retarget_fitness * typical)
 
     def _explains_better(self, r: TrackResult) -> bool:
         """Whether a held object's tracked pose fits the points clearly better than the prediction (a slip), where

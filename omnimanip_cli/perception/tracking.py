@@ -21,7 +21,7 @@ normal follow the data. That removes what a partial view leaves unconstrained (a
 walls say nothing of its height once the hand hides its rim). A held object is tracked in 6D.
 A resting object whose fit has fewer than ``min_visible`` times the inliers of its first fit is mostly
 hidden (by the arm reaching over it): it is reported unseen rather than slid along what is left of it.
-Both counts are taken per point its box could give in the views of the time (:func:`expected_samples`):
+Both counts are taken per point its mesh could give in the views of the time (:func:`expected_samples`):
 the wrist camera moves and the strides change with what else is tracked, and a pen holder seen from the
 hand carrying the pen over it gave half the points of its first fit, unhidden (insert_pen 10341 under a
 5 cm push: tracked to its new place, never re-targeted).
@@ -160,8 +160,12 @@ class TrackResult:
     recovered: bool = False
     visible: float | None = None  # inliers against the first fit's (1: as well seen as then), when anchored
     prior_fitness: float | None = None  # a held object's prediction's fitness, when asked for
+    # the fitness, on the points the fit took, of the pose it was asked to be scored at (``score_at``), when
+    # the fit lies a centimetre or more from that pose: whether the points say it moved from there
+    reference_fitness: float | None = None
 
 
+SCORE_AT_MIN_MOVE = 0.01  # m: a fit this far from the pose it is to be scored at as well is scored there
 EXPECTED_SAMPLES = 1000  # model samples enough to count what an object could give (a ratio to the first count)
 
 
@@ -307,7 +311,7 @@ class PoseTracker:
         self.object_updates = 0
         self.seconds = 0.0
         self._offset: dict[str, np.ndarray] = {}  # fitted frame = reported frame @ offset, from the first fit
-        # inlier points of the first fit (the object unoccluded) per point its box could give then
+        # inlier points of the first fit (the object unoccluded) per point its mesh could give then
         self._anchor_points: dict[str, float] = {}
         # ICP aligns to at most model_points samples (open3d builds a search tree of its target at every call;
         # point-to-plane needs no dense target); inliers are counted against all of them (``_scored``)
@@ -333,12 +337,13 @@ class PoseTracker:
 
     def update(self, obs: Observation, predicted: dict[str, np.ndarray] | None = None,
                exclude: list[ExclusionBox] | None = None, only: list[str] | None = None,
-               held: set[str] | frozenset[str] = frozenset(), score_prediction: bool = False
-               ) -> dict[str, TrackResult]:
+               held: set[str] | frozenset[str] = frozenset(), score_prediction: bool = False,
+               score_at: dict[str, np.ndarray] | None = None) -> dict[str, TrackResult]:
         """Track every object (or those in ``only``) from ``obs``. ``predicted`` overrides the last poses as
         ICP starts (a held object moves with the hand); objects in ``held`` are tracked in 6D, the others
         on the support plane (when one is known). ``score_prediction``: held objects' results carry the
-        prediction's fitness (``prior_fitness``)."""
+        prediction's fitness (``prior_fitness``). ``score_at``: poses (as reported) at which resting objects'
+        fits are scored too (``reference_fitness``), where the fit moved from them."""
         names = [n for n in self.models if only is None or n in only]
         if not names:
             return {}
@@ -360,7 +365,9 @@ class PoseTracker:
         results = {}
         for name in names:
             planar = self.plane is not None and name not in held
-            fit = self._track_one(name, points, priors, planar, score_prediction, expected[name])
+            at = (score_at or {}).get(name)
+            fit = self._track_one(name, points, priors, planar, score_prediction, expected[name],
+                                  None if at is None else self._to_fit(name, np.asarray(at, float)))
             if fit.seen and name not in self._offset:
                 self._offset[name] = invert(reported[name]) @ fit.pose  # anchor: no motion yet
                 self._anchor_points[name] = fit.points * fit.fitness / max(expected[name], 1.0)
@@ -550,7 +557,8 @@ class PoseTracker:
         return inside
 
     def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool,
-                   score_prediction: bool = False, expected: float = 1.0) -> TrackResult:
+                   score_prediction: bool = False, expected: float = 1.0,
+                   score_at: np.ndarray | None = None) -> TrackResult:
         cfg = self.config
         prior = priors[name]
         T, used, fitness, rmse = self._fit(name, points, prior, priors, planar)
@@ -571,7 +579,11 @@ class PoseTracker:
         if self.models[name].symmetry == "rotational":
             T = _keep_axis_rotation(T, prior)
         prior_fitness = self._fitness(name, points, prior, priors) if score_prediction and not planar else None
-        return TrackResult(name, T, True, used, fitness, rmse, recovered, visible, prior_fitness)
+        reference_fitness = None
+        if planar and score_at is not None and np.linalg.norm(T[:3, 3] - score_at[:3, 3]) >= SCORE_AT_MIN_MOVE:
+            reference_fitness = self._scored(name, self._own_points(name, points, T, priors, cfg.crop_margin),
+                                             score_at)[0]
+        return TrackResult(name, T, True, used, fitness, rmse, recovered, visible, prior_fitness, reference_fitness)
 
     def _fitness(self, name: str, points: np.ndarray, T: np.ndarray, priors: dict[str, np.ndarray]) -> float:
         """Share of the points cropped around pose ``T`` within the finest correspondence distance of the model

@@ -234,6 +234,10 @@ def test_a_resting_fit_that_fits_worse_than_the_object_usually_does_does_not_ret
     assert executor._fits_well("pad", fit(0.04, 0.75))
     assert not executor._fits_well("pad", TrackResult("pad", T_pad, True, 300, 0.8, 0.002, visible=0.5))
     assert executor._resting_fits["pad"] == [0.8, 0.82, 0.78, 0.8]  # moved fits are no measure of the rest
+    # a fit 3 cm off whose points the unmoved pose explains as well: a slide along the object, not a move
+    slid = dataclasses.replace(fit(0.03, 0.78), reference_fitness=0.8)
+    assert not executor._fits_well("pad", slid)
+    assert executor._fits_well("pad", dataclasses.replace(slid, reference_fitness=0.05))
 
 
 @pytest.mark.parametrize("axis, taken", [((0.0, 1.0, 0.0), True), ((1.0, 0.0, 0.0), False)])

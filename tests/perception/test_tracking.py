@@ -280,3 +280,17 @@ def test_visibility_follows_what_hides_an_object_not_where_the_cameras_are() -> 
     hidden = tracker.update(render("track", [(mesh, T0), (wall, pose(np.eye(3), [0.5, 0.06, 0.07]))],
                                    [far]))["mug"]
     assert hidden.visible is not None and hidden.visible < 0.8 * moved_back.visible, hidden.visible
+
+
+def test_a_fit_away_from_the_pose_to_score_at_says_how_well_that_pose_explains_its_points() -> None:
+    mesh = block()
+    T0 = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.0, 0.0])
+    pushed = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.05, 0.0])
+    model = object_model("block", mesh.vertices, mesh.faces)
+    tracker = PoseTracker({"block": model}, {"block": T0}, TrackingConfig(), plane=PLANE)
+    tracker.update(render("track", [(mesh, T0)], EYES))
+    still = tracker.update(render("track", [(mesh, T0)], EYES), score_at={"block": T0})["block"]
+    assert still.reference_fitness is None  # the fit stayed where it is to be scored
+    moved = tracker.update(render("track", [(mesh, pushed)], EYES), score_at={"block": T0})["block"]
+    assert moved.seen and errors(moved.pose, pushed)[0] < 5.0
+    assert moved.reference_fitness is not None and moved.reference_fitness < moved.fitness - 0.3, moved
