@@ -126,12 +126,16 @@ def test_a_stem_lying_lower_than_the_skirt_keeps_its_far_end_and_a_skirt_of_nois
     assert float(np.ptp(parts.samples[:, 0])) < 0.11  # the footprint and its 1.2 cm margin
 
 
-def test_a_stem_end_the_mesh_lost_is_taken_from_the_observed_points() -> None:
-    # the reconstruction kept 12 cm of an 18 cm stem; the cameras saw all of it
+def _flower_missing_its_stem_end() -> tuple[trimesh.Trimesh, trimesh.Trimesh]:
+    """(mesh, head): a reconstruction that kept 12 cm of an 18 cm stem (its end at x = -0.05, the true end at -0.11)."""
     head = trimesh.creation.icosphere(subdivisions=3, radius=0.02)
     head.apply_translation((0.09, 0, 0.02))
-    stem = _box((0.12, 0.008, 0.008), (0.01, 0, 0.004))
-    mesh = _union(head, stem)
+    return _union(head, _box((0.12, 0.008, 0.008), (0.01, 0, 0.004))), head
+
+
+def test_a_stem_end_the_mesh_lost_is_taken_from_the_observed_points() -> None:
+    # the cameras saw all of the stem
+    mesh, head = _flower_missing_its_stem_end()
     rng = np.random.default_rng(0)
     seen_stem = np.column_stack([rng.uniform(-0.11, 0.07, 300), rng.uniform(-0.004, 0.004, 300), np.full(300, 0.008)])
     seen_head = head.sample(200, seed=1)
@@ -144,10 +148,7 @@ def test_a_stem_end_the_mesh_lost_is_taken_from_the_observed_points() -> None:
 def test_a_sparsely_seen_stem_end_is_kept_and_a_stray_reading_is_not() -> None:
     # the stem's last 2.4 cm lie within the depth noise of the table: a reading every 4 mm there; the bulk of the
     # 300 stem readings and the head's 200 stop 2.4 cm short (the 99th percentile of them all stopped 2 cm short)
-    head = trimesh.creation.icosphere(subdivisions=3, radius=0.02)
-    head.apply_translation((0.09, 0, 0.02))
-    stem = _box((0.12, 0.008, 0.008), (0.01, 0, 0.004))
-    mesh = _union(head, stem)
+    mesh, head = _flower_missing_its_stem_end()
     rng = np.random.default_rng(0)
     bulk = np.column_stack([rng.uniform(-0.086, 0.07, 300), rng.uniform(-0.004, 0.004, 300), np.full(300, 0.008)])
     ends = np.linspace(-0.11, -0.09, 6)

@@ -51,16 +51,21 @@ def test_tracker_recovers_a_small_displacement(shift: tuple[float, float], yaw_d
 
 
 def test_tracker_finds_an_object_pushed_5_cm_between_updates() -> None:
-    """A jump larger than the crop margin: the recovery search around the last pose finds it."""
+    """A jump larger than the crop margin: the recovery search around the last pose finds it; scored at the
+    pose it left too (``score_at``), that pose explains the points it now has poorly, and a fit that stayed
+    put is not scored again."""
     mesh = block()
     T0 = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.0, 0.0])
     T1 = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.05, 0.0])
     model = object_model("block", mesh.vertices, mesh.faces)
     tracker = PoseTracker({"block": model}, {"block": T0}, TrackingConfig(), plane=PLANE)
     tracker.update(render("track", [(mesh, T0)], EYES))
-    result = tracker.update(render("track", [(mesh, T1)], EYES))["block"]
+    still = tracker.update(render("track", [(mesh, T0)], EYES), score_at={"block": T0})["block"]
+    assert still.reference_fitness is None
+    result = tracker.update(render("track", [(mesh, T1)], EYES), score_at={"block": T0})["block"]
     dt, dr = errors(result.pose, T1)
     assert result.seen and dt < 5.0 and dr < 3.0, (dt, dr, result)
+    assert result.reference_fitness is not None and result.reference_fitness < result.fitness - 0.3, result
 
 
 def test_a_neighbour_does_not_pull_the_tracked_object() -> None:
@@ -281,16 +286,3 @@ def test_visibility_follows_what_hides_an_object_not_where_the_cameras_are() -> 
                                    [far]))["mug"]
     assert hidden.visible is not None and hidden.visible < 0.8 * moved_back.visible, hidden.visible
 
-
-def test_a_fit_away_from_the_pose_to_score_at_says_how_well_that_pose_explains_its_points() -> None:
-    mesh = block()
-    T0 = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.0, 0.0])
-    pushed = pose(axis_angle([0, 0, 1], 0.2), [0.5, 0.05, 0.0])
-    model = object_model("block", mesh.vertices, mesh.faces)
-    tracker = PoseTracker({"block": model}, {"block": T0}, TrackingConfig(), plane=PLANE)
-    tracker.update(render("track", [(mesh, T0)], EYES))
-    still = tracker.update(render("track", [(mesh, T0)], EYES), score_at={"block": T0})["block"]
-    assert still.reference_fitness is None  # the fit stayed where it is to be scored
-    moved = tracker.update(render("track", [(mesh, pushed)], EYES), score_at={"block": T0})["block"]
-    assert moved.seen and errors(moved.pose, pushed)[0] < 5.0
-    assert moved.reference_fitness is not None and moved.reference_fitness < moved.fitness - 0.3, moved
