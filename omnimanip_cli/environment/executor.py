@@ -202,6 +202,10 @@ class Executor:
     def _step_of(self, stage: int) -> PlanStep:
         return self.plan.steps[stage]
 
+    def _passive_of(self, stage: int) -> str | None:
+        """The object a stage's target is defined relative to, if any."""
+        return self.plan.passive[stage] if stage < len(self.plan.passive) else None
+
     # ------------------------------------------------------------------ the episode
     def run(self) -> EpisodeResult:
         env, cfg = self.env, self.config
@@ -465,7 +469,7 @@ class Executor:
         if self._held is not None and self._in_hand is not None and self._held in self._estimate:
             predicted[self._held] = T_tcp @ self._in_hand
         # 6D for what is or was in the hand (a released object may come to rest anywhere), planar for the rest
-        passive = self.plan.passive[self._stage] if self._stage < len(self.plan.passive) else None
+        passive = self._passive_of(self._stage)
         results = self._tracker.update(obs, predicted, exclude=hand_boxes(T_tcp, opening), held=self._lifted,
                                        only=self._to_track(),
                                        score_prediction=self._held in self._gated,
@@ -593,7 +597,7 @@ class Executor:
         if self._frozen:
             return
         stage = self._stage
-        passive = self.plan.passive[stage] if stage < len(self.plan.passive) else None
+        passive = self._passive_of(stage)
         if passive is not None and self._hand_closing_in(stage):
             passive = None  # the hand hides what it is about to grasp, and a resting object does not move away
         if passive is not None and passive != self._held and passive in self._estimate \
@@ -642,7 +646,7 @@ class Executor:
         pose in the hand."""
         stage = self._stage
         T = np.asarray(T_raw, float)
-        passive = self.plan.passive[stage] if stage < len(self.plan.passive) else None
+        passive = self._passive_of(stage)
         if passive is not None and passive in self._applied and passive != self._held:
             T = self._applied[passive] @ T
         step = self._step_of(stage)

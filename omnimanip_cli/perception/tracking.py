@@ -158,7 +158,7 @@ class TrackResult:
     fitness: float  # share of them within the finest correspondence distance
     rmse: float
     recovered: bool = False
-    visible: float | None = None  # inliers against the first fit's (1: as well seen as then), when anchored
+    visible: float | None = None  # inliers against the first fit's (1: as well seen as then); resting, anchored
     prior_fitness: float | None = None  # a held object's prediction's fitness, when asked for
     # the fitness, on the points the fit took, of the pose it was asked to be scored at (``score_at``), when
     # the fit lies a centimetre or more from that pose: whether the points say it moved from there
@@ -355,8 +355,9 @@ class PoseTracker:
         strides = None if cfg.object_pixels is None else image_strides(
             frames, [(priors[n], self.models[n].lo, self.models[n].hi) for n in names], cfg.object_pixels)
         points = self._near(observed_cloud(frames, cfg.max_width, strides), [priors[n] for n in names], names)
+        # visibility is a resting object's measure: a held one's points are the hand's business
         expected = {n: min(expected_samples(frames, self.models[n], priors[n], cfg.max_width, strides, cfg.voxel),
-                            cfg.max_points) for n in names}
+                            cfg.max_points) for n in names if n not in held}
         if self.plane is not None and len(points):
             normal, offset = self.plane
             points = points[points @ normal + offset > cfg.plane_margin]
@@ -366,10 +367,11 @@ class PoseTracker:
         for name in names:
             planar = self.plane is not None and name not in held
             at = (score_at or {}).get(name)
-            fit = self._track_one(name, points, priors, planar, score_prediction, expected[name],
+            fit = self._track_one(name, points, priors, planar, score_prediction, expected.get(name),
                                   None if at is None else self._to_fit(name, np.asarray(at, float)))
             if fit.seen and name not in self._offset:
                 self._offset[name] = invert(reported[name]) @ fit.pose  # anchor: no motion yet
+            if fit.seen and name not in self._anchor_points and name in expected:
                 self._anchor_points[name] = fit.points * fit.fitness / max(expected[name], 1.0)
             priors[name] = fit.pose
             fit.pose = self._from_fit(name, fit.pose)
@@ -557,7 +559,7 @@ class PoseTracker:
         return inside
 
     def _track_one(self, name: str, points: np.ndarray, priors: dict[str, np.ndarray], planar: bool,
-                   score_prediction: bool = False, expected: float = 1.0,
+                   score_prediction: bool = False, expected: float | None = None,
                    score_at: np.ndarray | None = None) -> TrackResult:
         cfg = self.config
         prior = priors[name]
@@ -571,7 +573,7 @@ class PoseTracker:
                 recovered = True
         seen = used >= cfg.min_points and fitness >= cfg.min_fitness
         anchored = self._anchor_points.get(name)
-        visible = fitness * used / max(expected, 1.0) / anchored if anchored else None
+        visible = fitness * used / max(expected, 1.0) / anchored if anchored and expected is not None else None
         if planar and visible is not None and visible < cfg.min_visible:
             seen = False  # mostly hidden (by the arm, the hand): what is left of it does not pin it down
         if not seen:
